@@ -1,0 +1,426 @@
+"""Hybrid automata: modes, edges and the automaton that holds them.
+
+A :class:`HybridAutomaton` is pure, immutable, validated data:
+
+* a list of continuous **states** and of **parameters** with default values;
+* **modes**, each with a **flow** ``{state: sympy expression}`` giving the time derivative of
+  every state, and an optional **invariant** (a condition that holds while the mode is active);
+* **edges** between modes, each with a **guard** surface ``g(t, x) = 0`` that fires the edge when
+  ``g`` crosses zero in the edge's **direction** (``rising``: from negative to positive,
+  ``falling``: from positive to negative, ``either``), a **reset** ``{state: expression}``
+  applied at the crossing (all right-hand sides are evaluated at the state before the reset),
+  and a **priority** (larger wins when several edges fire at the same instant);
+* the **initial mode** and **initial state**.
+
+Expressions may use the time symbol ``t`` (:data:`hybridrill.t`), the states and the parameters.
+They can be given as sympy objects, numbers, or strings, which are parsed safely
+(:mod:`hybridrill.io.expressions`).
+
+Examples
+--------
+>>> from hybridrill import HybridAutomaton, Mode, Edge
+>>> ball = HybridAutomaton(
+...     states=["h", "v"],
+...     parameters={"g": 9.81, "e": 0.8},
+...     modes=[Mode("fall", flow={"h": "v", "v": "-g"})],
+...     edges=[Edge("fall", "fall", guard="h", direction="falling", reset={"v": "-e*v"})],
+...     initial_mode="fall",
+...     initial_state={"h": 1.0, "v": 0.0},
+... )
+>>> ball.edges[0].label
+'fall->fall'
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Iterable, Mapping, Sequence
+
+import sympy as sp
+
+from .errors import ModelError
+from .io.expressions import is_valid_name
+from .symbolic import canonical_symbols, check_expression, t, to_condition, to_expr
+
+__all__ = ["Mode", "Edge", "HybridAutomaton", "DIRECTIONS"]
+
+DIRECTIONS: Mapping[str, int] = MappingProxyType({"rising": 1, "falling": -1, "either": 0})
+"""Crossing directions of a guard, and the sign convention of :func:`scipy.integrate.solve_ivp`
+events (``+1`` from negative to positive)."""
+
+
+def _frozen(mapping: Mapping[str, sp.Basic]) -> Mapping[str, sp.Basic]:
+    return MappingProxyType(dict(mapping))
+
+
+@dataclass(frozen=True, eq=False)
+class Mode:
+    """A mode of a hybrid automaton: where the state evolves by one flow.
+
+    Parameters
+    ----------
+    name : str
+        The mode's name (an identifier).
+    flow : mapping of str to expression
+        The time derivative of every state in this mode.
+    invariant : condition, optional
+        A condition (e.g. ``"abs(w) < Dv"``) that holds while the mode is active. The simulator
+        checks it when the mode is entered and left; a violation means the guards do not cover
+        the mode's boundary.
+    """
+
+    name: str
+    flow: Mapping[str, sp.Expr]
+    invariant: sp.Basic | None = None
+
+    def __post_init__(self) -> None:
+        if not is_valid_name(self.name):
+            raise ModelError(f"invalid mode name {self.name!r}; expected an identifier", ("modes",))
+        if not isinstance(self.flow, Mapping):
+            raise ModelError("expected a mapping {state: expression}", ("modes", self.name, "flow"))
+        flow = {
+            str(s): to_expr(e, ("modes", self.name, "flow", str(s))) for s, e in self.flow.items()
+        }
+        object.__setattr__(self, "flow", _frozen(flow))
+        if self.invariant is not None:
+            path = ("modes", self.name, "invariant")
+            object.__setattr__(self, "invariant", to_condition(self.invariant, path))
+
+    def __repr__(self) -> str:
+        flow = ", ".join(f"{s}' = {e}" for s, e in self.flow.items())
+        inv = f", invariant {self.invariant}" if self.invariant is not None else ""
+        return f"Mode({self.name!r}: {flow}{inv})"
+
+
+@dataclass(frozen=True, eq=False)
+class Edge:
+    """A discrete transition between two modes.
+
+    Parameters
+    ----------
+    source, target : str
+        The names of the modes the edge leaves and enters (they may be equal).
+    guard : expression
+        The guard surface ``g``: the edge fires when ``g`` crosses zero in ``direction``.
+    direction : {"rising", "falling", "either"}
+        ``rising`` fires when ``g`` goes from negative to positive, ``falling`` from positive to
+        negative, ``either`` on both.
+    reset : mapping of str to expression, optional
+        New values of some states, evaluated at the state just before the crossing. States not
+        named keep their values.
+    priority : int, optional
+        When several edges fire at the same instant, the largest priority wins (ties: the edge
+        declared first).
+    name : str, optional
+        A label for the edge in the mode trace; by default ``"source->target"``.
+    """
+
+    source: str
+    target: str
+    guard: sp.Expr
+    direction: str
+    reset: Mapping[str, sp.Expr] = field(default_factory=dict)
+    priority: int = 0
+    name: str | None = None
+
+    def __post_init__(self) -> None:
+        where = (f"edges[{self.label}]",)
+        object.__setattr__(self, "guard", to_expr(self.guard, (*where, "guard")))
+        if not isinstance(self.reset, Mapping):
+            raise ModelError("expected a mapping {state: expression}", (*where, "reset"))
+        reset = {str(s): to_expr(e, (*where, "reset", str(s))) for s, e in self.reset.items()}
+        object.__setattr__(self, "reset", _frozen(reset))
+
+    @property
+    def label(self) -> str:
+        """The edge's name, or ``"source->target"``."""
+        return self.name if self.name is not None else f"{self.source}->{self.target}"
+
+    @property
+    def sign(self) -> int:
+        """The direction as a sign: ``+1`` rising, ``-1`` falling, ``0`` either."""
+        return DIRECTIONS[self.direction]
+
+    def __repr__(self) -> str:
+        reset = ", ".join(f"{s} := {e}" for s, e in self.reset.items())
+        reset = f", reset {reset}" if reset else ""
+        return f"Edge({self.label!r}: {self.guard} {self.direction}{reset})"
+
+
+class HybridAutomaton:
+    """An explicit hybrid automaton: states, parameters, modes, edges, initial condition.
+
+    The automaton is validated on construction and immutable afterwards.
+
+    Parameters
+    ----------
+    states : sequence of str
+        The continuous states, in the order used for state vectors.
+    modes : sequence of Mode, or mapping of name to Mode
+        The modes. Every mode gives a flow for every state.
+    edges : sequence of Edge, optional
+        The discrete transitions.
+    parameters : mapping of str to float, optional
+        The parameters and their default values.
+    initial_mode : str
+        The mode at the start of a run (default: the first mode).
+    initial_state : mapping of str to float, optional
+        The state at the start of a run; all states must be given (default: all zero).
+    name : str, optional
+        The automaton's name.
+
+    Raises
+    ------
+    ModelError
+        Naming the mode, edge, state or symbol at fault, if anything does not validate: every
+        state needs a flow in every mode; expressions may use only ``t``, the states and the
+        parameters, and supported functions; edges must name existing modes; parameters and
+        initial values must be finite.
+    """
+
+    components: tuple[str, ...] = ("main",)
+    """The names of the components whose modes make up a mode label."""
+
+    def __init__(
+        self,
+        states: Sequence[str],
+        modes: Sequence[Mode] | Mapping[str, Mode],
+        edges: Sequence[Edge] = (),
+        *,
+        parameters: Mapping[str, float] | None = None,
+        initial_mode: str | None = None,
+        initial_state: Mapping[str, float] | None = None,
+        name: str = "automaton",
+    ):
+        self.name = str(name)
+        self.states: tuple[str, ...] = _check_states(states)
+        self.parameters: Mapping[str, float] = _frozen(
+            _check_parameters(parameters or {}, self.states)
+        )
+        self.symbols: Mapping[str, sp.Symbol] = _frozen(
+            {"t": t, **{n: sp.Symbol(n) for n in (*self.states, *self.parameters)}}
+        )
+        self.modes: Mapping[str, Mode] = _frozen(self._check_modes(modes))
+        self.edges: tuple[Edge, ...] = tuple(self._check_edges(edges))
+        self._edges_from: dict[str, tuple[Edge, ...]] = {
+            m: tuple(e for e in self.edges if e.source == m) for m in self.modes
+        }
+        if initial_mode is None:
+            initial_mode = next(iter(self.modes))
+        if initial_mode not in self.modes:
+            raise ModelError(_unknown("mode", initial_mode, self.modes), ("initial_mode",))
+        self.initial_mode: str = initial_mode
+        self.initial_state: Mapping[str, float] = _frozen(
+            _check_initial_state(initial_state, self.states)
+        )
+
+    # -- the interface used by the compiler and the simulator -------------------------------
+    @property
+    def state_symbols(self) -> tuple[sp.Symbol, ...]:
+        """The state symbols, in state-vector order."""
+        return tuple(self.symbols[s] for s in self.states)
+
+    @property
+    def parameter_symbols(self) -> tuple[sp.Symbol, ...]:
+        """The parameter symbols, in parameter-vector order."""
+        return tuple(self.symbols[p] for p in self.parameters)
+
+    def mode(self, key: str) -> Mode:
+        """The mode named ``key``."""
+        try:
+            return self.modes[key]
+        except KeyError:
+            raise ModelError(_unknown("mode", key, self.modes)) from None
+
+    def edges_from(self, key: str) -> tuple[Edge, ...]:
+        """The edges that leave mode ``key``, in declaration order."""
+        self.mode(key)
+        return self._edges_from[key]
+
+    def mode_label(self, key: str) -> dict[str, str]:
+        """The mode ``key`` as ``{component: mode name}`` (here ``{"main": key}``)."""
+        return {"main": key}
+
+    # -- validation --------------------------------------------------------------------------
+    def _known(self) -> tuple[str, ...]:
+        return tuple(self.symbols)
+
+    def _canonical(self, expr: sp.Basic) -> sp.Basic:
+        return canonical_symbols(expr, self.symbols)
+
+    def _check_modes(self, modes) -> dict[str, Mode]:
+        if isinstance(modes, Mapping):
+            items = list(modes.items())
+        else:
+            items = [(getattr(m, "name", None), m) for m in modes]
+        if not items:
+            raise ModelError("an automaton needs at least one mode", ("modes",))
+        checked: dict[str, Mode] = {}
+        for key, mode in items:
+            if not isinstance(mode, Mode):
+                raise ModelError(f"expected a Mode, got {type(mode).__name__}", ("modes", str(key)))
+            if key != mode.name:
+                raise ModelError(f"mode {mode.name!r} is filed under {key!r}", ("modes", str(key)))
+            if mode.name in checked:
+                raise ModelError(f"mode {mode.name!r} is declared twice", ("modes", mode.name))
+            checked[mode.name] = self._check_mode(mode)
+        return checked
+
+    def _check_mode(self, mode: Mode) -> Mode:
+        where = ("modes", mode.name)
+        missing = [s for s in self.states if s not in mode.flow]
+        if missing:
+            raise ModelError(
+                f"mode {mode.name!r} has no flow for state(s) {', '.join(map(repr, missing))}",
+                (*where, "flow"),
+            )
+        flow = {}
+        for state, expr in mode.flow.items():
+            if state not in self.states:
+                raise ModelError(_unknown("state", state, self.states), (*where, "flow", state))
+            expr = self._canonical(expr)
+            check_expression(expr, self._known(), (*where, "flow", state))
+            flow[state] = expr
+        invariant = mode.invariant
+        if invariant is not None:
+            invariant = self._canonical(invariant)
+            check_expression(invariant, self._known(), (*where, "invariant"), condition=True)
+        return Mode(mode.name, {s: flow[s] for s in self.states}, invariant)
+
+    def _check_edges(self, edges: Iterable[Edge]) -> list[Edge]:
+        checked: list[Edge] = []
+        labels: set[str] = set()
+        for i, edge in enumerate(edges):
+            where = (f"edges[{i}]",)
+            if not isinstance(edge, Edge):
+                raise ModelError(f"expected an Edge, got {type(edge).__name__}", where)
+            for end in ("source", "target"):
+                if getattr(edge, end) not in self.modes:
+                    raise ModelError(
+                        _unknown("mode", getattr(edge, end), self.modes), (*where, end)
+                    )
+            if edge.direction not in DIRECTIONS:
+                raise ModelError(
+                    f"direction {edge.direction!r} of edge {edge.label!r} is not one of "
+                    "rising, falling, either",
+                    (*where, "direction"),
+                )
+            if isinstance(edge.priority, bool) or not isinstance(edge.priority, int):
+                raise ModelError("expected an integer priority", (*where, "priority"))
+            if edge.label in labels:
+                raise ModelError(
+                    f"two edges are labelled {edge.label!r}; give them distinct names",
+                    (*where, "name"),
+                )
+            labels.add(edge.label)
+            guard = self._canonical(edge.guard)
+            check_expression(guard, self._known(), (*where, "guard"))
+            if not guard.free_symbols:
+                raise ModelError(
+                    f"the guard of edge {edge.label!r} is the constant {guard}: it never crosses zero",
+                    (*where, "guard"),
+                )
+            reset = {}
+            for state, expr in edge.reset.items():
+                if state not in self.states:
+                    raise ModelError(_unknown("state", state, self.states), (*where, "reset", state))
+                expr = self._canonical(expr)
+                check_expression(expr, self._known(), (*where, "reset", state))
+                reset[state] = expr
+            checked.append(
+                Edge(edge.source, edge.target, guard, edge.direction, reset, edge.priority, edge.name)
+            )
+        return checked
+
+    # -- presentation ------------------------------------------------------------------------
+    def __repr__(self) -> str:
+        return (
+            f"HybridAutomaton({self.name!r}, states={list(self.states)}, "
+            f"modes={list(self.modes)}, edges={[e.label for e in self.edges]})"
+        )
+
+    def describe(self) -> str:
+        """A readable listing of states, parameters, modes (flows, invariants) and edges."""
+        lines = [f"automaton {self.name}", f"  states: {', '.join(self.states)}"]
+        if self.parameters:
+            params = ", ".join(f"{k} = {v:g}" for k, v in self.parameters.items())
+            lines.append(f"  parameters: {params}")
+        init = ", ".join(f"{k} = {v:g}" for k, v in self.initial_state.items())
+        lines.append(f"  initial: mode {self.initial_mode}; {init}")
+        for mode in self.modes.values():
+            lines.append(f"  mode {mode.name}")
+            lines.extend(f"    d{s}/dt = {sp.sstr(e)}" for s, e in mode.flow.items())
+            if mode.invariant is not None:
+                lines.append(f"    invariant: {sp.sstr(mode.invariant)}")
+        for edge in self.edges:
+            lines.append(
+                f"  edge {edge.label}: {edge.source} -> {edge.target} when "
+                f"{sp.sstr(edge.guard)} crosses 0 ({edge.direction})"
+                + (f", priority {edge.priority}" if edge.priority else "")
+            )
+            lines.extend(f"    reset {s} := {sp.sstr(e)}" for s, e in edge.reset.items())
+        return "\n".join(lines)
+
+
+def _unknown(kind: str, name: object, known: Iterable[str]) -> str:
+    return f"unknown {kind} {name!r}; expected one of: {', '.join(known)}"
+
+
+def _check_states(states: Sequence[str]) -> tuple[str, ...]:
+    if isinstance(states, str) or not isinstance(states, Sequence):
+        raise ModelError("expected a list of state names", ("states",))
+    if not states:
+        raise ModelError("an automaton needs at least one state", ("states",))
+    seen: set[str] = set()
+    for name in states:
+        if not is_valid_name(name):
+            raise ModelError(
+                f"invalid state name {name!r}; expected an identifier other than 't'", ("states",)
+            )
+        if name in seen:
+            raise ModelError(f"state {name!r} is declared twice", ("states",))
+        seen.add(name)
+    return tuple(states)
+
+
+def _finite(value: object, path: Sequence[str]) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ModelError(f"expected a number, got {value!r}", path)
+    value = float(value)
+    if not math.isfinite(value):
+        raise ModelError(f"expected a finite number, got {value!r}", path)
+    return value
+
+
+def _check_parameters(parameters: Mapping[str, float], states: Sequence[str]) -> dict[str, float]:
+    if not isinstance(parameters, Mapping):
+        raise ModelError("expected a mapping {name: value}", ("parameters",))
+    checked = {}
+    for name, value in parameters.items():
+        if not is_valid_name(name):
+            raise ModelError(
+                f"invalid parameter name {name!r}; expected an identifier other than 't'",
+                ("parameters",),
+            )
+        if name in states:
+            raise ModelError(f"{name!r} is both a state and a parameter", ("parameters", name))
+        checked[name] = _finite(value, ("parameters", name))
+    return checked
+
+
+def _check_initial_state(values: Mapping[str, float] | None, states: Sequence[str]) -> dict:
+    if values is None:
+        return {s: 0.0 for s in states}
+    if not isinstance(values, Mapping):
+        raise ModelError("expected a mapping {state: value}", ("initial_state",))
+    for name in values:
+        if name not in states:
+            raise ModelError(_unknown("state", name, states), ("initial_state", str(name)))
+    missing = [s for s in states if s not in values]
+    if missing:
+        raise ModelError(
+            f"no initial value for state(s) {', '.join(map(repr, missing))}", ("initial_state",)
+        )
+    return {s: _finite(values[s], ("initial_state", s)) for s in states}

@@ -1,0 +1,168 @@
+"""The ``hybridrill`` command.
+
+::
+
+    hybridrill run MODEL.toml [--set NAME=VALUE]... [--t-end T] [--rtol R] [--atol A]
+                              [--method M] [--json] [--csv FILE --dt DT]
+    hybridrill check MODEL.toml
+    hybridrill show MODEL.toml
+
+Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
+early (Zeno behaviour, chattering, solver failure; what was computed is still printed/written).
+Errors are printed as one line on standard error, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Sequence
+
+from .errors import ModelError, SimulationStopped
+from .io.modelfile import load_model
+from .io.results import mode_text, run_document, write_csv
+from .simulate import METHODS
+
+__all__ = ["main", "build_parser"]
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_STOPPED = 0, 2, 3
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit code 2
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _assignment(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        number = math.nan
+    if not sep or not name.strip() or not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected NAME=NUMBER with a finite number")
+    return name.strip(), number
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive number")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``hybridrill`` command."""
+    parser = _Parser(prog="hybridrill", description="Hybrid-automaton drillstring models.")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = commands.add_parser("run", help="simulate a model file")
+    run.add_argument("model", help="the model file (TOML)")
+    run.add_argument(
+        "--set", dest="assignments", action="append", type=_assignment, default=[],
+        metavar="NAME=VALUE", help="override a parameter (repeatable)",
+    )
+    run.add_argument("--t-end", type=float, help="end time (default: the file's)")
+    run.add_argument("--rtol", type=_positive, help="relative tolerance")
+    run.add_argument("--atol", type=_positive, help="absolute tolerance")
+    run.add_argument("--method", choices=METHODS, help="integration method")
+    run.add_argument("--json", action="store_true", help="print the result as JSON")
+    run.add_argument("--csv", metavar="FILE", help="write the run sampled every --dt")
+    run.add_argument("--dt", type=_positive, help="sampling interval of --csv")
+    run.set_defaults(handler=_run)
+
+    check = commands.add_parser("check", help="validate a model file")
+    check.add_argument("model")
+    check.set_defaults(handler=_check)
+
+    show = commands.add_parser("show", help="print modes, flows, guards and resets")
+    show.add_argument("model")
+    show.set_defaults(handler=_show)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except ModelError as exc:
+        print(f"hybridrill: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"hybridrill: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _parameters(model, assignments) -> dict[str, float]:
+    values = {}
+    for name, value in assignments:
+        if name not in model.parameters:
+            known = ", ".join(model.parameters) or "none"
+            raise ModelError(f"--set {name}: unknown parameter; the model's parameters: {known}")
+        values[name] = value
+    return values
+
+
+def _run(args) -> int:
+    if args.csv and args.dt is None:
+        raise ModelError("--csv needs --dt, the sampling interval")
+    model = load_model(args.model)
+    parameters = _parameters(model, args.assignments)
+    code = EXIT_OK
+    try:
+        result = model.simulate(
+            parameters=parameters, t_end=args.t_end, rtol=args.rtol, atol=args.atol,
+            method=args.method,
+        )
+    except SimulationStopped as stop:
+        result, code = stop.result, EXIT_STOPPED
+    if args.csv:
+        write_csv(args.csv, result, args.dt)
+    if args.json:
+        print(json.dumps(run_document(model.name, result), allow_nan=False))
+    else:
+        _print_summary(model.name, result)
+    if code == EXIT_STOPPED:
+        print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
+    return code
+
+
+def _print_summary(name: str, result) -> None:
+    c, timing = result.counters, result.timing
+    print(f"model {name}: {result.status} at t = {result.t_final:.12g}")
+    print(
+        f"  {c.n_events} events ({c.n_transitions} edges, {c.n_crossings} surface crossings), "
+        f"{c.n_rhs} rhs evaluations, {c.n_steps} steps; "
+        f"compile {timing['compile_s']:.3f} s, simulate {timing['simulate_s']:.3f} s"
+    )
+    print(f"mode trace: {len(result.trace)} segments")
+    print(result.trace.table())
+    final = ", ".join(f"{k} = {v:.12g}" for k, v in result.final_state.items())
+    mode = mode_text(result.automaton.mode_label(result.final_mode))
+    print(f"final: mode {mode}; {final}")
+
+
+def _check(args) -> int:
+    model = load_model(args.model)
+    a = model.automaton
+    print(
+        f"{args.model}: ok: model {model.name!r}, {len(a.states)} states, "
+        f"{len(a.parameters)} parameters, {len(a.modes)} modes, {len(a.edges)} edges"
+    )
+    return EXIT_OK
+
+
+def _show(args) -> int:
+    model = load_model(args.model)
+    print(model.automaton.describe())
+    return EXIT_OK
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,116 @@
+"""Python code generation for numeric kernels (what :func:`sympy.lambdify` does, made lean).
+
+:func:`generate` turns sympy expressions into one plain Python function with common
+subexpressions eliminated (:func:`sympy.cse`) and scalar :mod:`math` calls. Unlike ``lambdify``
+it
+
+* reads only the vector entries the expressions use (``J = p[0]``), not every one;
+* converts the state vector once with ``x.tolist()``, so that the arithmetic runs on Python
+  floats rather than NumPy scalars (several times faster for small systems);
+* prints floating-point constants with ``repr`` (exact round trip, 17 digits);
+* gives every symbol a safe local name, so any symbol name (``bit.omega``) works.
+
+The source is built only from validated sympy trees by sympy's own printer, never from user
+text, and then compiled with :func:`exec`, as ``lambdify`` does.
+"""
+
+from __future__ import annotations
+
+import itertools
+import linecache
+import math
+from typing import Callable, Sequence
+
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+__all__ = ["Argument", "generate"]
+
+
+class _Printer(PythonCodePrinter):
+    def _print_Float(self, expr: sp.Float) -> str:  # exact round trip
+        return repr(float(expr))
+
+
+_PRINTER = _Printer({"fully_qualified_modules": True, "inline": True})
+_COUNTER = itertools.count()
+
+
+class Argument:
+    """One argument of a generated function.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name in the generated code.
+    symbols : sympy.Symbol or sequence of sympy.Symbol
+        A single symbol (a scalar argument) or the symbols of a vector argument, in order.
+    array : bool
+        Whether a vector argument is a NumPy array (read with ``tolist()``) rather than a tuple.
+    """
+
+    def __init__(self, name: str, symbols, array: bool = False):
+        self.name = name
+        self.scalar = isinstance(symbols, sp.Basic)
+        self.symbols = (symbols,) if self.scalar else tuple(symbols)
+        self.array = array
+
+
+def generate(
+    arguments: Sequence[Argument],
+    exprs: sp.Basic | Sequence[sp.Basic],
+    name: str = "kernel",
+) -> Callable[..., object]:
+    """Generate a Python function evaluating ``exprs``.
+
+    Parameters
+    ----------
+    arguments : sequence of Argument
+        The function's positional arguments.
+    exprs : sympy expression or sequence of them
+        A single expression (the function returns a float or bool) or a sequence (it returns a
+        list).
+    name : str
+        The function's name, for tracebacks and profiles.
+
+    Returns
+    -------
+    callable
+        With attribute ``source``, the generated code.
+    """
+    single = isinstance(exprs, sp.Basic)
+    exprs = [exprs] if single else list(exprs)
+    local: dict[sp.Basic, sp.Symbol] = {}
+    for a, arg in enumerate(arguments):
+        for i, symbol in enumerate(arg.symbols):
+            local[symbol] = sp.Symbol(arg.name if arg.scalar else f"_{a}_{i}")
+    renamed = [e.xreplace(local) for e in exprs]
+    replacements, reduced = sp.cse(renamed, symbols=sp.numbered_symbols("_c"))
+    used = set().union(*(e.free_symbols for e in (*reduced, *(v for _, v in replacements))))
+
+    lines = [f"def {name}({', '.join(a.name for a in arguments)}):"]
+    for a, arg in enumerate(arguments):
+        if arg.scalar:
+            continue
+        wanted = [(i, local[s]) for i, s in enumerate(arg.symbols) if local[s] in used]
+        if not wanted:
+            continue
+        source = arg.name
+        if arg.array:
+            lines.append(f"    _{a} = {arg.name}.tolist()")
+            source = f"_{a}"
+        for i, symbol in wanted:
+            lines.append(f"    {symbol} = {source}[{i}]")
+    for symbol, value in replacements:
+        lines.append(f"    {symbol} = {_PRINTER.doprint(value)}")
+    body = [_PRINTER.doprint(e) for e in reduced]
+    lines.append(f"    return {body[0]}" if single else f"    return [{', '.join(body)}]")
+    source = "\n".join(lines) + "\n"
+
+    filename = f"<hybridrill-{name}-{next(_COUNTER)}>"
+    namespace: dict[str, object] = {"math": math}
+    exec(compile(source, filename, "exec"), namespace)  # generated from sympy trees only
+    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    function = namespace[name]
+    function.source = source
+    return function

@@ -1,0 +1,253 @@
+"""Compilation: from a symbolic automaton to numeric callables, per mode, built once.
+
+For each mode the compiler generates, with :func:`sympy.cse` and scalar :mod:`math` code
+(:mod:`hybridrill.codegen`):
+
+* one function for the whole (frozen) flow, ``flow(t, x, p, s) -> list``;
+* one function per guard of the mode's edges and per discontinuity surface of its flow,
+  ``g(t, x, p, s) -> float``, used as :func:`scipy.integrate.solve_ivp` events;
+* one function per reset, ``reset(t, x, p) -> list`` (the whole new state);
+* checks used at mode entry: the guards' and surfaces' values with their magnitudes (for the
+  "is it on its surface?" test), and the invariant;
+* lazily, the Lie derivative ``dg/dt`` along the flow of any guard or surface, needed only when a
+  segment starts exactly on that surface.
+
+Here ``x`` is the state vector, ``p`` the parameter vector and ``s`` the branch vector of the
+mode's discontinuity surfaces (see :mod:`hybridrill.guards.surfaces`). Modes are compiled on
+first use, so a run compiles only the modes it reaches, and the compiled automaton is cached per
+automaton object: :func:`compile_automaton` called twice returns the same object.
+"""
+
+from __future__ import annotations
+
+import time
+import types
+import weakref
+from dataclasses import dataclass
+from typing import Callable, Hashable, Sequence
+
+import sympy as sp
+
+from .automaton import Edge, HybridAutomaton
+from .codegen import Argument, generate
+from .guards.surfaces import Surface, freeze
+from .symbolic import t as TIME
+
+__all__ = [
+    "CompiledAutomaton",
+    "CompiledMode",
+    "CompiledGuard",
+    "compile_automaton",
+    "magnitude",
+    "bind",
+]
+
+Numeric = Callable[..., object]
+
+
+def bind(function: Numeric, *trailing: object) -> Numeric:
+    """``function`` with its last arguments fixed to ``trailing``, at no cost per call.
+
+    ``bind(flow, p, s)`` is a new function ``(t, x) -> flow(t, x, p, s)`` made by giving the
+    generated function's trailing parameters default values, so that scipy calls the generated
+    code directly, without a wrapper.
+    """
+    bound = types.FunctionType(
+        function.__code__, function.__globals__, function.__name__, tuple(trailing),
+        function.__closure__,
+    )
+    return bound
+
+
+def magnitude(expr: sp.Expr) -> sp.Expr:
+    """The scale of ``expr`` for zero tests: the sum of the absolute values of its terms."""
+    terms = expr.args if isinstance(expr, sp.Add) else (expr,)
+    return sp.Add(*(sp.Abs(term) for term in terms))
+
+
+@dataclass(frozen=True)
+class CompiledGuard:
+    """A guard of a compiled mode.
+
+    Attributes
+    ----------
+    edge : Edge
+        The edge it belongs to.
+    index : int
+        Its position among the mode's edges (declaration order breaks priority ties).
+    value : callable
+        ``value(t, x, p, s)``: the guard function, with the mode's branches frozen.
+    direction : int
+        ``+1`` rising, ``-1`` falling, ``0`` either.
+    reset : callable or None
+        ``reset(t, x, p)``: the state after the reset; ``None`` when the reset is empty.
+    """
+
+    edge: Edge
+    index: int
+    value: Numeric
+    direction: int
+    reset: Numeric | None
+
+    @property
+    def priority(self) -> int:
+        return self.edge.priority
+
+    @property
+    def target(self) -> Hashable:
+        return self.edge.target
+
+
+class CompiledMode:
+    """The numeric form of one mode of an automaton (see the module docstring).
+
+    Attributes
+    ----------
+    key : hashable
+        The mode's key in its automaton.
+    flow : callable
+        ``flow(t, x, p, s) -> list``: the time derivative of the state.
+    guards : list of CompiledGuard
+        One per edge leaving the mode, in declaration order.
+    surfaces : list of Surface
+        The discontinuity surfaces of the flow and guards, inner first.
+    surface_values : list of callable
+        ``s_i(t, x, p, s)`` for each surface.
+    dynamic : list of bool
+        Whether each surface depends on time or the state (a surface of parameters only is
+        constant during a run and needs no event).
+    """
+
+    def __init__(self, automaton: HybridAutomaton, key: Hashable):
+        self.key = key
+        mode = automaton.mode(key)
+        edges = automaton.edges_from(key)
+        self._x = automaton.state_symbols
+        self._p = automaton.parameter_symbols
+        flow = [mode.flow[s] for s in automaton.states]
+        frozen, self.surfaces = freeze([*flow, *(e.guard for e in edges)])
+        self._flow_frozen = frozen[: len(flow)]
+        self._guards_frozen = frozen[len(flow) :]
+        self._s = tuple(surface.branch for surface in self.surfaces)
+        self.flow: Numeric = self._kernel(self._flow_frozen, "flow")
+        self.surface_values: list[Numeric] = [
+            self._kernel(s.expr, f"surface{i}") for i, s in enumerate(self.surfaces)
+        ]
+        varying = {TIME, *self._x}
+        self.dynamic: list[bool] = [bool(s.expr.free_symbols & varying) for s in self.surfaces]
+        self.guards: list[CompiledGuard] = [
+            CompiledGuard(edge, i, self._kernel(g, f"guard{i}"), edge.sign, self._reset(automaton, edge))
+            for i, (edge, g) in enumerate(zip(edges, self._guards_frozen))
+        ]
+        # guard values as written (no frozen branch), with their magnitudes: used at entry
+        raw = [e.guard for e in edges]
+        self.guard_check: Numeric = self._kernel(
+            [*raw, *(magnitude(g) for g in raw)], "guard_check", branches=False
+        )
+        self.surface_magnitudes: Numeric = self._kernel(
+            [magnitude(s.expr) for s in self.surfaces], "surface_magnitudes"
+        )
+        self.invariant: Numeric | None = None
+        self.invariant_text = ""
+        if mode.invariant is not None:
+            tol = sp.Symbol("tol")
+            arguments = [*self._arguments(branches=False), Argument("tol", tol)]
+            self.invariant = generate(arguments, _relax(mode.invariant, tol), "invariant")
+            self.invariant_text = sp.sstr(mode.invariant)
+        self._lie: dict[tuple[str, int], Numeric] = {}
+
+    def _arguments(self, branches: bool = True) -> list[Argument]:
+        """``(t, x, p, s)``, or ``(t, x, p)`` without the branch vector."""
+        arguments = [Argument("t", TIME), Argument("x", self._x, array=True), Argument("p", self._p)]
+        return [*arguments, Argument("s", self._s)] if branches else arguments
+
+    def _kernel(self, exprs, name: str, branches: bool = True) -> Numeric:
+        return generate(self._arguments(branches), exprs, name)
+
+    def _reset(self, automaton: HybridAutomaton, edge: Edge) -> Numeric | None:
+        if not edge.reset:
+            return None
+        new = [edge.reset.get(s, automaton.symbols[s]) for s in automaton.states]
+        return self._kernel(new, "reset", branches=False)
+
+    def lie_derivative(self, kind: str, index: int) -> Numeric:
+        """``dh/dt`` along the frozen flow for guard (``kind="guard"``) or surface ``index``.
+
+        Compiled on first request and cached.
+        """
+        key = (kind, index)
+        if key not in self._lie:
+            h = self._guards_frozen[index] if kind == "guard" else self.surfaces[index].expr
+            rate = sp.diff(h, TIME) + sum(
+                sp.diff(h, x) * f for x, f in zip(self._x, self._flow_frozen)
+            )
+            self._lie[key] = self._kernel(rate, f"lie_{kind}{index}")
+        return self._lie[key]
+
+
+def _relax(cond: sp.Basic, tol: sp.Symbol) -> sp.Basic:
+    """Turn every relation ``a < b`` of a condition into ``a - b < tol*(1 + |a| + |b|)``."""
+    if isinstance(cond, sp.core.relational.Relational):
+        lhs, rhs = cond.lhs, cond.rhs
+        slack = tol * (1 + magnitude(lhs) + magnitude(rhs))
+        if isinstance(cond, (sp.StrictLessThan, sp.LessThan)):
+            return sp.Le(lhs - rhs, slack)
+        if isinstance(cond, (sp.StrictGreaterThan, sp.GreaterThan)):
+            return sp.Ge(lhs - rhs, -slack)
+        return sp.Le(sp.Abs(lhs - rhs), slack)
+    if isinstance(cond, (sp.And, sp.Or, sp.Not)):
+        return cond.func(*(_relax(a, tol) for a in cond.args))
+    return cond
+
+
+class CompiledAutomaton:
+    """The compiled form of an automaton: its modes, compiled on first use.
+
+    Use :func:`compile_automaton` to get one; it is cached per automaton.
+
+    Attributes
+    ----------
+    automaton : HybridAutomaton
+    compile_seconds : float
+        Total wall time spent compiling modes so far.
+    """
+
+    def __init__(self, automaton: HybridAutomaton):
+        self.automaton = automaton
+        self.compile_seconds = 0.0
+        self._modes: dict[Hashable, CompiledMode] = {}
+
+    def mode(self, key: Hashable) -> CompiledMode:
+        """The compiled mode ``key`` (compiled now if this is its first use)."""
+        compiled = self._modes.get(key)
+        if compiled is None:
+            start = time.perf_counter()
+            compiled = self._modes[key] = CompiledMode(self.automaton, key)
+            self.compile_seconds += time.perf_counter() - start
+        return compiled
+
+    @property
+    def compiled_modes(self) -> tuple[Hashable, ...]:
+        """The keys of the modes compiled so far."""
+        return tuple(self._modes)
+
+
+_CACHE: "weakref.WeakKeyDictionary[HybridAutomaton, CompiledAutomaton]" = weakref.WeakKeyDictionary()
+
+
+def compile_automaton(automaton: HybridAutomaton) -> CompiledAutomaton:
+    """Return the compiled form of ``automaton``, building it on the first call.
+
+    Parameters
+    ----------
+    automaton : HybridAutomaton
+
+    Returns
+    -------
+    CompiledAutomaton
+        The same object for every call with the same automaton.
+    """
+    compiled = _CACHE.get(automaton)
+    if compiled is None:
+        compiled = _CACHE[automaton] = CompiledAutomaton(automaton)
+    return compiled

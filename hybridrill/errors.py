@@ -1,0 +1,110 @@
+"""The exceptions of hybridrill.
+
+Two families:
+
+* :class:`ModelError` and its subclasses report input that is wrong: an automaton that does not
+  validate, an expression that does not parse, a model file with a bad key. They carry the
+  location of the fault (``path``, and ``file`` for model files) so that the message can name it.
+* :class:`SimulationStopped` and its subclasses report a run that could not go on (Zeno
+  behaviour, chattering, a solver failure). They carry the partial :class:`~hybridrill.Result`
+  computed up to the stop, so that nothing computed is lost.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .simulate import Result
+
+__all__ = [
+    "HybridrillError",
+    "ModelError",
+    "ExpressionError",
+    "ModelFileError",
+    "SimulationStopped",
+    "ZenoError",
+    "ChatteringError",
+    "SolverError",
+]
+
+
+class HybridrillError(Exception):
+    """Base class of every error raised by hybridrill on purpose."""
+
+
+class ModelError(HybridrillError, ValueError):
+    """A model (automaton, expression, model file) is invalid.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and what was expected.
+    path : sequence of str, optional
+        Where the fault is, as keys from the top of the model, e.g.
+        ``("modes", "slip", "flow", "w_b")``.
+    file : str, optional
+        The model file the fault is in.
+    """
+
+    def __init__(self, message: str, path: Sequence[str] = (), file: str | None = None):
+        self.message = message
+        self.path = tuple(str(p) for p in path)
+        self.file = file
+        super().__init__(self._render())
+
+    @property
+    def key(self) -> str:
+        """The dotted key of the fault (``"modes.slip.flow.w_b"``), or ``""``."""
+        return ".".join(self.path)
+
+    def _render(self) -> str:
+        where = ": ".join(part for part in (self.file, self.key) if part)
+        return f"{where}: {self.message}" if where else self.message
+
+    def located(self, prefix: Sequence[str] = (), file: str | None = None) -> "ModelError":
+        """Return a copy of this error moved under ``prefix`` and into ``file``."""
+        return type(self)(self.message, (*prefix, *self.path), file or self.file)
+
+
+class ExpressionError(ModelError):
+    """An expression does not parse, or uses something outside the whitelist."""
+
+
+class ModelFileError(ModelError):
+    """A model file cannot be read or does not follow the schema."""
+
+
+class SimulationStopped(HybridrillError):
+    """A simulation stopped before its end time.
+
+    Parameters
+    ----------
+    message : str
+        The diagnosis.
+    result : Result
+        Everything computed up to the stop; ``result.status`` says why it stopped.
+    """
+
+    status = "failed"
+
+    def __init__(self, message: str, result: "Result"):
+        self.message = message
+        self.result = result
+        super().__init__(message)
+
+
+class ZenoError(SimulationStopped):
+    """Too many events in too little simulated time (Zeno behaviour), or in total."""
+
+    status = "zeno"
+
+
+class ChatteringError(ZenoError):
+    """The flow pushes the state onto a discontinuity surface from both sides (sliding)."""
+
+
+class SolverError(SimulationStopped):
+    """The numerical integrator failed, or a flow could not be evaluated."""
+
+    status = "failed"

@@ -1,0 +1,81 @@
+"""A model: an automaton together with its name and simulation settings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping
+
+from .automaton import HybridAutomaton
+from .errors import ModelError
+from .result import Result
+from .simulate import SimulationOptions, simulate
+
+__all__ = ["Model"]
+
+
+@dataclass(frozen=True)
+class Model:
+    """What a model file holds: an automaton, its name and its simulation settings.
+
+    Attributes
+    ----------
+    name : str
+    automaton : HybridAutomaton
+    t_end : float or None
+        The default end time (``[simulation] t_end``).
+    t_start : float
+    settings : dict
+        Default :class:`~hybridrill.SimulationOptions` settings from the file.
+    source : str or None
+        The file it was read from.
+    """
+
+    name: str
+    automaton: HybridAutomaton
+    t_end: float | None = None
+    t_start: float = 0.0
+    settings: Mapping[str, object] = field(default_factory=dict)
+    source: str | None = None
+
+    @property
+    def parameters(self) -> Mapping[str, float]:
+        """The parameters and their default values."""
+        return self.automaton.parameters
+
+    def options(self, **overrides: object) -> SimulationOptions:
+        """The simulation settings of the file, with ``overrides`` applied."""
+        values = {**self.settings, **{k: v for k, v in overrides.items() if v is not None}}
+        return SimulationOptions(**values)
+
+    def simulate(
+        self,
+        *,
+        parameters: Mapping[str, float] | None = None,
+        t_end: float | None = None,
+        **settings: object,
+    ) -> Result:
+        """Simulate the model; see :func:`hybridrill.simulate`.
+
+        Parameters
+        ----------
+        parameters : mapping, optional
+            Parameter values overriding the file's.
+        t_end : float, optional
+            End time overriding ``[simulation] t_end``.
+        **settings
+            Simulation settings overriding the file's (``rtol=1e-10``).
+        """
+        t_end = self.t_end if t_end is None else t_end
+        if t_end is None:
+            raise ModelError(
+                "no end time: set t_end in [simulation] or pass one (--t-end)",
+                ("simulation", "t_end"),
+                self.source,
+            )
+        return simulate(
+            self.automaton,
+            t_end,
+            t_start=self.t_start,
+            parameters=parameters,
+            options=self.options(**settings),
+        )

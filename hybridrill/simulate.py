@@ -1,0 +1,550 @@
+"""Simulation: an event-driven loop over :func:`scipy.integrate.solve_ivp`.
+
+One call of :func:`simulate` alternates *segments* and *events*:
+
+1. **Segment.** The current mode's flow is integrated by ``solve_ivp`` with the mode's guards
+   and discontinuity surfaces as terminal events (with directions), until the end time or the
+   first crossing.
+2. **Event.** At a crossing at ``t*``: if edges fired (the located one, and any other that
+   crossed at the same instant), the one of highest priority is taken: its reset is applied,
+   the target mode is entered, and every guard of the new mode is re-checked at the entry state
+   (an instantaneous cascade of edges, bounded by ``max_cascade``). If only discontinuity
+   surfaces were crossed, the mode stays and its branches are re-evaluated.
+
+The crossing rules (on-surface tolerance, zero at the start, entry cascade, simultaneity) are
+those of :mod:`hybridrill.guards.events`. Limits on events per unit of simulated time and in
+total stop Zeno runs with a :class:`~hybridrill.errors.ZenoError` that carries the partial
+result; a failure of the integrator raises :class:`~hybridrill.errors.SolverError`, likewise.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter as _Tally
+from collections import deque
+from dataclasses import dataclass, fields
+from typing import Hashable, Mapping
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .automaton import HybridAutomaton
+from .compile import CompiledMode, bind, compile_automaton
+from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
+from .guards.events import SLIDING, choose_branch, crossed, fires_at_entry, make_event, tolerance
+from .result import Counters, Piece, Result, Trajectory
+from .trace import ModeTrace, Segment
+
+__all__ = ["SimulationOptions", "simulate", "METHODS"]
+
+METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+"""The integration methods of :func:`scipy.integrate.solve_ivp`."""
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """Settings of a simulation.
+
+    Attributes
+    ----------
+    rtol, atol : float
+        Relative and absolute tolerances of the integrator.
+    method : str
+        A :func:`scipy.integrate.solve_ivp` method (default ``"DOP853"``, the most efficient
+        at the tight tolerances event location needs).
+    max_step : float
+        Largest step the integrator may take.
+    max_events : int
+        Largest number of discrete events (edges and surface crossings) in a run.
+    max_event_rate : float
+        Largest number of events per unit of simulated time, measured over the last
+        ``rate_window`` events. A run beyond it is stopped as Zeno.
+    rate_window : int
+        Number of recent events the rate is measured over.
+    max_cascade : int
+        Largest number of edges taken at one instant.
+    guard_tol : float
+        Relative zero tolerance of guards and surfaces: a function ``g`` whose terms have total
+        size ``m`` is on its surface when ``|g| <= guard_tol * (1 + m)``.
+    dense : bool
+        Keep the dense output (the trajectory callable at any time). Without it the result
+        keeps the solver's steps, the mode trace and the final state.
+    check_invariants : bool
+        Check each mode's invariant when it is entered and left.
+    """
+
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    method: str = "DOP853"
+    max_step: float = math.inf
+    max_events: int = 1_000_000
+    max_event_rate: float = 1e4
+    rate_window: int = 50
+    max_cascade: int = 100
+    guard_tol: float = 1e-10
+    dense: bool = True
+    check_invariants: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("rtol", "atol", "max_step", "max_event_rate", "guard_tol"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+                raise ModelError(f"expected a positive number, got {value!r}", (name,))
+            if name != "max_step" and not math.isfinite(value):
+                raise ModelError(f"expected a finite number, got {value!r}", (name,))
+        for name in ("max_events", "rate_window", "max_cascade"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ModelError(f"expected a positive integer, got {value!r}", (name,))
+        if self.method not in METHODS:
+            raise ModelError(
+                f"unknown method {self.method!r}; expected one of: {', '.join(METHODS)}",
+                ("method",),
+            )
+        for name in ("dense", "check_invariants"):
+            if not isinstance(getattr(self, name), bool):
+                raise ModelError(f"expected true or false, got {getattr(self, name)!r}", (name,))
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The names of the settings."""
+        return tuple(f.name for f in fields(cls))
+
+
+def simulate(
+    automaton: HybridAutomaton,
+    t_end: float,
+    *,
+    t_start: float = 0.0,
+    parameters: Mapping[str, float] | None = None,
+    initial_state: Mapping[str, float] | None = None,
+    initial_mode: Hashable | None = None,
+    options: SimulationOptions | None = None,
+    **settings: object,
+) -> Result:
+    """Simulate a hybrid automaton from ``t_start`` to ``t_end``.
+
+    Parameters
+    ----------
+    automaton : HybridAutomaton
+        The automaton; it is compiled on first use and the compiled form is cached.
+    t_end : float
+        End time.
+    t_start : float, optional
+        Start time (default 0).
+    parameters : mapping, optional
+        Parameter values overriding the automaton's defaults.
+    initial_state : mapping, optional
+        Initial values overriding the automaton's (some or all states).
+    initial_mode : optional
+        The initial mode, overriding the automaton's.
+    options : SimulationOptions, optional
+        Settings; individual settings may also be given as keywords (``rtol=1e-10``).
+
+    Returns
+    -------
+    Result
+        With ``status == "completed"``.
+
+    Raises
+    ------
+    ModelError
+        For an unknown parameter, state or setting, or a non-finite value.
+    ZenoError
+        When the event limits are hit (:class:`~hybridrill.errors.ChatteringError` when the flow
+        slides along a discontinuity surface); ``exc.result`` holds the partial result.
+    SolverError
+        When the integrator fails or a flow cannot be evaluated; ``exc.result`` likewise.
+
+    Examples
+    --------
+    >>> from hybridrill import HybridAutomaton, Mode, Edge, simulate
+    >>> ball = HybridAutomaton(["h", "v"], [Mode("fall", {"h": "v", "v": "-9.81"})],
+    ...     [Edge("fall", "fall", "h", "falling", reset={"v": "-0.8*v"})],
+    ...     initial_state={"h": 1.0, "v": 0.0})
+    >>> result = simulate(ball, 1.0)
+    >>> round(result.trace[0].t_end, 6)   # sqrt(2/9.81)
+    0.451523
+    """
+    options = _options(options, settings)
+    t_start, t_end = _span(t_start, t_end)
+    run = _Run(automaton, t_start, t_end, parameters, initial_state, initial_mode, options)
+    return run.execute()
+
+
+def _options(options: SimulationOptions | None, settings: Mapping[str, object]):
+    if options is None:
+        options = SimulationOptions()
+    unknown = sorted(set(settings) - set(SimulationOptions.names()))
+    if unknown:
+        raise ModelError(
+            f"unknown setting(s) {', '.join(unknown)}; "
+            f"expected: {', '.join(SimulationOptions.names())}"
+        )
+    if settings:
+        values = {f: getattr(options, f) for f in SimulationOptions.names()}
+        values.update(settings)
+        options = SimulationOptions(**values)
+    return options
+
+
+def _span(t_start: object, t_end: object) -> tuple[float, float]:
+    for name, value in (("t_start", t_start), ("t_end", t_end)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ModelError(f"expected a number, got {value!r}", (name,))
+        if not math.isfinite(value):
+            raise ModelError(f"expected a finite number, got {value!r}", (name,))
+    if not t_end > t_start:
+        raise ModelError(f"t_end ({t_end}) must be later than t_start ({t_start})", ("t_end",))
+    return float(t_start), float(t_end)
+
+
+def _values(names, defaults, overrides, kind: str) -> np.ndarray:
+    values = dict(defaults)
+    for name, value in (overrides or {}).items():
+        if name not in values:
+            known = ", ".join(values) or "none"
+            raise ModelError(f"unknown {kind} {name!r}; known: {known}", (name,))
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+            raise ModelError(f"expected a number for {kind} {name!r}, got {value!r}", (name,))
+        if not math.isfinite(value):
+            raise ModelError(f"expected a finite value for {kind} {name!r}, got {value}", (name,))
+        values[name] = float(value)
+    return np.array([values[n] for n in names], dtype=float)
+
+
+@dataclass
+class _Event:
+    """One event function of a segment and what its crossing means."""
+
+    kind: str  # "edge", "surface" (a discontinuity inside the flow) or "band" (left a surface)
+    index: int
+    function: object
+    delta: float
+    direction: int
+
+
+class _Run:
+    """The state of one simulation while it runs."""
+
+    def __init__(self, automaton, t_start, t_end, parameters, initial_state, initial_mode, options):
+        self.automaton = automaton
+        self.compiled = compile_automaton(automaton)
+        self.options = options
+        self.t_start, self.t_end = t_start, t_end
+        self.p = tuple(_values(automaton.parameters, automaton.parameters, parameters, "parameter"))
+        self.x0 = _values(automaton.states, automaton.initial_state, initial_state, "state")
+        mode = automaton.initial_mode if initial_mode is None else initial_mode
+        automaton.mode(mode)  # raises ModelError for an unknown mode
+        self.mode0 = mode
+        self.counters = Counters()
+        self.pieces: list[Piece] = []
+        self.segments: list[Segment] = []
+        self.recent: deque[tuple[float, str]] = deque(maxlen=options.rate_window)
+        self._open: tuple[Hashable, float, np.ndarray] | None = None
+        self._compile_before = self.compiled.compile_seconds
+        self._wall = time.perf_counter()
+
+    # -- bookkeeping -------------------------------------------------------------------------
+    def open_segment(self, mode: Hashable, t: float, x: np.ndarray) -> None:
+        self._open = (mode, t, np.array(x, dtype=float))
+
+    def close_segment(self, t: float, x: np.ndarray, edge: str | None) -> None:
+        mode, t0, x0 = self._open
+        label = self.automaton.mode_label(mode)
+        self.segments.append(Segment(mode, label, t0, t, x0, np.array(x, dtype=float), edge))
+        self._open = None
+
+    def result(self, status: str, message: str, t: float, x: np.ndarray, mode) -> Result:
+        if self._open is not None:
+            self.close_segment(t, x, None)
+        compile_s = self.compiled.compile_seconds - self._compile_before
+        wall = time.perf_counter() - self._wall
+        names = self.automaton.parameters
+        return Result(
+            automaton=self.automaton,
+            parameters=dict(zip(names, self.p)),
+            t_start=self.t_start,
+            t_end=self.t_end,
+            t_final=float(t),
+            status=status,
+            message=message,
+            trace=ModeTrace(self.segments),
+            trajectory=Trajectory(self.pieces, self.automaton.states),
+            final_state=dict(zip(self.automaton.states, map(float, x))),
+            final_mode=mode,
+            counters=self.counters,
+            timing={"compile_s": compile_s, "simulate_s": max(wall - compile_s, 0.0)},
+        )
+
+    def stop(self, error: type[SimulationStopped], message: str, t, x, mode):
+        return error(message, self.result(error.status, message, t, x, mode))
+
+    def describe(self, mode: Hashable) -> str:
+        label = self.automaton.mode_label(mode)
+        return ",".join(label.values()) if len(label) > 1 else next(iter(label.values()))
+
+    def count_event(self, t: float, what: str, mode: Hashable, x: np.ndarray) -> None:
+        self.recent.append((t, what))
+        opts = self.options
+        if self.counters.n_events > opts.max_events:
+            raise self.stop(
+                ZenoError,
+                f"more than {opts.max_events} events (max_events); the last at t = {t:.12g}",
+                t, x, mode,
+            )
+        if len(self.recent) == opts.rate_window:
+            first = self.recent[0][0]
+            span = t - first
+            if span * opts.max_event_rate < opts.rate_window:
+                cycling = _Tally(what for _, what in self.recent).most_common(4)
+                names = ", ".join(f"{w} ({n}x)" for w, n in cycling)
+                raise self.stop(
+                    ZenoError,
+                    f"Zeno behaviour: {opts.rate_window} events within {span:.3g} time units "
+                    f"(limit {opts.max_event_rate:g} per unit time) from t = {first:.12g} to "
+                    f"t = {t:.12g}; cycling: {names}",
+                    t, x, mode,
+                )
+
+    # -- invariants ----------------------------------------------------------------------------
+    def check_invariant(self, cm: CompiledMode, t: float, x: np.ndarray, when: str, mode) -> None:
+        if not self.options.check_invariants or cm.invariant is None:
+            return
+        if not cm.invariant(t, x, self.p, self.options.guard_tol):
+            raise self.stop(
+                SolverError,
+                f"the state {when} mode {self.describe(mode)!r} at t = {t:.12g} outside its "
+                f"invariant {cm.invariant_text}; the mode's guards do not cover its boundary",
+                t, x, mode,
+            )
+
+    # -- discrete steps ------------------------------------------------------------------------
+    def enter(self, mode: Hashable, t: float, x: np.ndarray):
+        """Re-check the guards at entry and take edges until none fires (the cascade)."""
+        tol = self.options.guard_tol
+        for _ in range(self.options.max_cascade + 1):
+            cm = self.compiled.mode(mode)
+            checks = cm.guard_check(t, x, self.p) if cm.guards else ()
+            n = len(cm.guards)
+            fired = [
+                g
+                for g, value, size in zip(cm.guards, checks[:n], checks[n:])
+                if fires_at_entry(value, tolerance(tol, size), g.direction)
+            ]
+            if not fired:
+                self.check_invariant(cm, t, x, "entered", mode)
+                return mode, x, cm
+            mode, x = self.take(_best(fired), t, x, mode)
+        chain = ", ".join(s.edge for s in self.segments[-6:])
+        raise self.stop(
+            ZenoError,
+            f"an instantaneous cascade of edges at t = {t:.12g} did not settle after "
+            f"{self.options.max_cascade} edges (max_cascade); the last: {chain}",
+            t, x, mode,
+        )
+
+    def take(self, guard, t: float, x: np.ndarray, mode):
+        self.close_segment(t, x, guard.edge.label)
+        if guard.reset is not None:
+            x = np.array(guard.reset(t, x, self.p), dtype=float)
+            if not np.all(np.isfinite(x)):
+                raise self.stop(
+                    SolverError,
+                    f"the reset of edge {guard.edge.label!r} at t = {t:.12g} gave a non-finite "
+                    "state",
+                    t, x, mode,
+                )
+        self.counters.n_transitions += 1
+        self.open_segment(guard.target, t, x)
+        self.count_event(t, guard.edge.label, guard.target, x)
+        return guard.target, x
+
+    # -- one segment ---------------------------------------------------------------------------
+    def branches(self, cm: CompiledMode, t: float, x: np.ndarray, mode) -> tuple[float, ...]:
+        """The branch of every discontinuity surface at the start of a segment."""
+        sigma = [0.0] * len(cm.surfaces)
+        if not sigma:
+            return ()
+        sizes = cm.surface_magnitudes(t, x, self.p, tuple(sigma))
+        for i, surface in enumerate(cm.surfaces):
+            value = cm.surface_values[i](t, x, self.p, tuple(sigma))
+            if abs(value) > tolerance(self.options.guard_tol, sizes[i]):
+                sigma[i] = 1.0 if value > 0 else -1.0
+                continue
+            rate = cm.lie_derivative("surface", i)
+            rates = []
+            for side in (1.0, -1.0):
+                sigma[i] = side
+                rates.append(rate(t, x, self.p, tuple(sigma)))
+            choice = choose_branch(*rates)
+            if choice == SLIDING:
+                raise self.stop(
+                    ChatteringError,
+                    f"chattering in mode {self.describe(mode)!r} at t = {t:.12g}: the flow "
+                    f"pushes the state onto the surface of {surface.origin} from both sides "
+                    "(a sliding motion that a single flow cannot follow); model the motion on "
+                    "the surface as a mode of its own, e.g. a stick mode",
+                    t, x, mode,
+                )
+            sigma[i] = choice
+        return tuple(sigma)
+
+    def events(self, cm: CompiledMode, t0: float, x0: np.ndarray, sigma) -> list[_Event]:
+        p, tol = self.p, self.options.guard_tol
+        events: list[_Event] = []
+        checks = cm.guard_check(t0, x0, p) if cm.guards else ()
+        n = len(cm.guards)
+        for j, guard in enumerate(cm.guards):
+            delta = tolerance(tol, checks[n + j])
+            rate = None
+            if abs(checks[j]) <= delta:
+                rate = cm.lie_derivative("guard", j)(t0, x0, p, sigma)
+            events.append(self.event("edge", j, guard.value, guard.direction, delta, rate, t0, x0, sigma))
+        if cm.surfaces:
+            sizes = cm.surface_magnitudes(t0, x0, p, sigma)
+        for i, dynamic in enumerate(cm.dynamic):
+            if not dynamic:
+                continue
+            delta = tolerance(tol, sizes[i])
+            rate = None
+            if abs(cm.surface_values[i](t0, x0, p, sigma)) <= delta:
+                rate = sigma[i]  # the side chosen by `branches` is the side it moves to
+            events.append(self.event("surface", i, cm.surface_values[i], 0, delta, rate, t0, x0, sigma))
+        return events
+
+    def event(self, kind, index, value, direction, delta, rate, t0, x0, sigma) -> _Event:
+        """One segment event; ``rate`` is the sign of motion when it starts on its surface."""
+        p = self.p
+        if rate is None:
+            function = make_event(bind(value, p, sigma), direction, t0, None)
+            return _Event(kind, index, function, delta, direction)
+        start = value(t0, x0, p, sigma)
+        if rate == 0:  # tangent: restart once it has left a band around the surface
+            band = 4.0 * delta
+            function = make_event(
+                lambda t, y: abs(value(t, y, p, sigma) - start) - band, 1, t0, None
+            )
+            return _Event("band", index, function, delta, 1)
+        side = delta if rate > 0 else -delta
+        function = make_event(lambda t, y: value(t, y, p, sigma) - start, direction, t0, side)
+        return _Event(kind, index, function, delta, direction)
+
+    def integrate(self, cm: CompiledMode, mode, t0: float, x0: np.ndarray):
+        sigma = self.branches(cm, t0, x0, mode)
+        events = self.events(cm, t0, x0, sigma)
+        p, flow, opts = self.p, cm.flow, self.options
+
+        def solve(fun):
+            return solve_ivp(
+                fun,
+                (t0, self.t_end),
+                x0,
+                method=opts.method,
+                events=[e.function for e in events] or None,
+                dense_output=opts.dense,
+                rtol=opts.rtol,
+                atol=opts.atol,
+                max_step=opts.max_step,
+            )
+
+        try:
+            sol = solve(bind(flow, p, sigma))
+        except (ArithmeticError, ValueError) as exc:
+            self.recover(solve, cm, mode, sigma, t0, x0, exc)
+        self.count_work(sol, mode)
+        if sol.status == -1:
+            raise self.stop(
+                SolverError,
+                f"the integrator ({opts.method}) failed in mode {self.describe(mode)!r} at "
+                f"t = {sol.t[-1]:.12g}: {sol.message}",
+                float(sol.t[-1]), sol.y[:, -1], mode,
+            )
+        return sol, events, sigma
+
+    def recover(self, solve, cm: CompiledMode, mode, sigma, t0: float, x0, exc: Exception):
+        """A flow raised (``log`` of a negative number, say): keep what can be kept, and stop.
+
+        The segment is integrated again with a flow that returns NaN where it raised, so that
+        the integrator stops at its last good step and that part of the segment is kept.
+        """
+        failures: list[tuple[float, Exception]] = []
+        p, flow = self.p, cm.flow
+
+        def guarded(t, y):
+            try:
+                return flow(t, y, p, sigma)
+            except (ArithmeticError, ValueError) as error:
+                failures.append((t, error))
+                return [math.nan] * len(y)
+
+        t, x = t0, x0
+        try:
+            sol = solve(guarded)
+        except (ArithmeticError, ValueError):  # an event function raised too
+            sol = None
+        if sol is not None and len(sol.t) > 1:
+            self.count_work(sol, mode)
+            t, x = float(sol.t[-1]), sol.y[:, -1]
+        when, error = failures[0] if failures else (t0, exc)
+        raise self.stop(
+            SolverError,
+            f"evaluating the flow of mode {self.describe(mode)!r} failed at t = {when:.12g}: "
+            f"{type(error).__name__}: {error}; the run is kept up to t = {t:.12g}",
+            t, x, mode,
+        ) from None
+
+    def count_work(self, sol, mode) -> None:
+        """Count a segment's work and keep its trajectory."""
+        self.counters.n_segments += 1
+        self.counters.n_rhs += int(sol.nfev)
+        self.counters.n_steps += max(len(sol.t) - 1, 0)
+        if len(sol.t) > 1:
+            self.pieces.append(Piece(mode, sol.t, sol.y, sol.sol if self.options.dense else None))
+
+    def crossings(self, sol, events: list[_Event]) -> list[_Event]:
+        """The events that happened at the instant the segment stopped."""
+        t_star, x_star = float(sol.t[-1]), sol.y[:, -1]
+        if len(sol.t) < 2:  # an event at the segment's first instant: only what scipy reported
+            return [e for k, e in enumerate(events) if len(sol.t_events[k])]
+        t_prev, x_prev = float(sol.t[-2]), sol.y[:, -2]
+        happened = []
+        for k, event in enumerate(events):
+            if len(sol.t_events[k]):
+                happened.append(event)
+            elif event.kind != "band":
+                before = event.function(t_prev, x_prev)
+                now = event.function(t_star, x_star)
+                if crossed(before, now, event.delta, event.direction):
+                    happened.append(event)
+        return happened
+
+    # -- the loop ------------------------------------------------------------------------------
+    def execute(self) -> Result:
+        t, x, mode = self.t_start, self.x0, self.mode0
+        self.open_segment(mode, t, x)
+        mode, x, cm = self.enter(mode, t, x)
+        while t < self.t_end:
+            sol, events, _ = self.integrate(cm, mode, t, x)
+            t, x = float(sol.t[-1]), np.array(sol.y[:, -1])
+            if sol.status == 0:
+                break
+            happened = self.crossings(sol, events)
+            edges = [cm.guards[e.index] for e in happened if e.kind == "edge"]
+            self.check_invariant(cm, t, x, "left", mode)
+            if edges:
+                mode, x = self.take(_best(edges), t, x, mode)
+                mode, x, cm = self.enter(mode, t, x)
+            else:
+                crossed_surfaces = [e for e in happened if e.kind == "surface"]
+                self.counters.n_crossings += len(crossed_surfaces)
+                what = ", ".join(cm.surfaces[e.index].origin for e in crossed_surfaces)
+                self.count_event(t, f"surface {what}" if what else "band", mode, x)
+        self.check_invariant(cm, t, x, "ended in", mode)
+        return self.result("completed", "", t, x, mode)
+
+
+def _best(guards):
+    """The guard that wins among those firing at one instant: highest priority, then first."""
+    return max(guards, key=lambda g: (g.priority, -g.index))
