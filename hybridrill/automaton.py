@@ -44,7 +44,7 @@ from .errors import ModelError
 from .io.expressions import is_valid_name
 from .symbolic import canonical_symbols, check_expression, t, to_condition, to_expr
 
-__all__ = ["Mode", "Edge", "HybridAutomaton", "DIRECTIONS"]
+__all__ = ["Mode", "Edge", "HybridAutomaton", "DIRECTIONS", "check_states", "check_parameters"]
 
 DIRECTIONS: Mapping[str, int] = MappingProxyType({"rising": 1, "falling": -1, "either": 0})
 """Crossing directions of a guard, and the sign convention of :func:`scipy.integrate.solve_ivp`
@@ -195,9 +195,9 @@ class HybridAutomaton:
         name: str = "automaton",
     ):
         self.name = str(name)
-        self.states: tuple[str, ...] = _check_states(states)
+        self.states: tuple[str, ...] = check_states(states)
         self.parameters: Mapping[str, float] = _frozen(
-            _check_parameters(parameters or {}, self.states)
+            check_parameters(parameters or {}, self.states)
         )
         self.symbols: Mapping[str, sp.Symbol] = _frozen(
             {"t": t, **{n: sp.Symbol(n) for n in (*self.states, *self.parameters)}}
@@ -368,7 +368,8 @@ def _unknown(kind: str, name: object, known: Iterable[str]) -> str:
     return f"unknown {kind} {name!r}; expected one of: {', '.join(known)}"
 
 
-def _check_states(states: Sequence[str]) -> tuple[str, ...]:
+def check_states(states: Sequence[str]) -> tuple[str, ...]:
+    """Validate a list of state names: non-empty, unique identifiers other than ``t``."""
     if isinstance(states, str) or not isinstance(states, Sequence):
         raise ModelError("expected a list of state names", ("states",))
     if not states:
@@ -394,7 +395,8 @@ def _finite(value: object, path: Sequence[str]) -> float:
     return value
 
 
-def _check_parameters(parameters: Mapping[str, float], states: Sequence[str]) -> dict[str, float]:
+def check_parameters(parameters: Mapping[str, float], states: Sequence[str]) -> dict[str, float]:
+    """Validate parameters: identifiers, not states, with finite values."""
     if not isinstance(parameters, Mapping):
         raise ModelError("expected a mapping {name: value}", ("parameters",))
     checked = {}

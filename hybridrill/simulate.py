@@ -12,7 +12,9 @@ One call of :func:`simulate` alternates *segments* and *events*:
    surfaces were crossed, the mode stays and its branches are re-evaluated.
 
 The crossing rules (on-surface tolerance, zero at the start, entry cascade, simultaneity) are
-those of :mod:`hybridrill.guards.events`. Limits on events per unit of simulated time and in
+those of :mod:`hybridrill.guards.events`. After each segment, :mod:`hybridrill.guards.verify`
+looks for crossings that scipy's end-point test misses (a guard going through zero and back
+within one step) and, if it finds one, cuts the segment there. Limits on events per unit of simulated time and in
 total stop Zeno runs with a :class:`~hybridrill.errors.ZenoError` that carries the partial
 result; a failure of the integrator raises :class:`~hybridrill.errors.SolverError`, likewise.
 """
@@ -32,7 +34,15 @@ from scipy.integrate import solve_ivp
 from .automaton import HybridAutomaton
 from .compile import CompiledMode, bind, compile_automaton
 from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
-from .guards.events import SLIDING, choose_branch, crossed, fires_at_entry, make_event, tolerance
+from .guards.events import (
+    SegmentEvent,
+    crossed,
+    fires_at_entry,
+    initial_branches,
+    segment_events,
+    tolerance,
+)
+from .guards.verify import hidden_crossing
 from .result import Counters, Piece, Result, Trajectory
 from .trace import ModeTrace, Segment
 
@@ -165,7 +175,7 @@ def simulate(
     ...     initial_state={"h": 1.0, "v": 0.0})
     >>> result = simulate(ball, 1.0)
     >>> round(result.trace[0].t_end, 6)   # sqrt(2/9.81)
-    0.451523
+    0.451524
     """
     options = _options(options, settings)
     t_start, t_end = _span(t_start, t_end)
@@ -215,14 +225,15 @@ def _values(names, defaults, overrides, kind: str) -> np.ndarray:
 
 
 @dataclass
-class _Event:
-    """One event function of a segment and what its crossing means."""
+class _Outcome:
+    """How a segment ended."""
 
-    kind: str  # "edge", "surface" (a discontinuity inside the flow) or "band" (left a surface)
-    index: int
-    function: object
-    delta: float
-    direction: int
+    finished: bool  # reached t_end
+    t: float
+    x: np.ndarray
+    t_prev: float  # the last step before t (for the simultaneity test)
+    x_prev: np.ndarray
+    located: list[int]  # the events located at t
 
 
 class _Run:
@@ -362,79 +373,20 @@ class _Run:
         return guard.target, x
 
     # -- one segment ---------------------------------------------------------------------------
-    def branches(self, cm: CompiledMode, t: float, x: np.ndarray, mode) -> tuple[float, ...]:
-        """The branch of every discontinuity surface at the start of a segment."""
-        sigma = [0.0] * len(cm.surfaces)
-        if not sigma:
-            return ()
-        sizes = cm.surface_magnitudes(t, x, self.p, tuple(sigma))
-        for i, surface in enumerate(cm.surfaces):
-            value = cm.surface_values[i](t, x, self.p, tuple(sigma))
-            if abs(value) > tolerance(self.options.guard_tol, sizes[i]):
-                sigma[i] = 1.0 if value > 0 else -1.0
-                continue
-            rate = cm.lie_derivative("surface", i)
-            rates = []
-            for side in (1.0, -1.0):
-                sigma[i] = side
-                rates.append(rate(t, x, self.p, tuple(sigma)))
-            choice = choose_branch(*rates)
-            if choice == SLIDING:
-                raise self.stop(
-                    ChatteringError,
-                    f"chattering in mode {self.describe(mode)!r} at t = {t:.12g}: the flow "
-                    f"pushes the state onto the surface of {surface.origin} from both sides "
-                    "(a sliding motion that a single flow cannot follow); model the motion on "
-                    "the surface as a mode of its own, e.g. a stick mode",
-                    t, x, mode,
-                )
-            sigma[i] = choice
-        return tuple(sigma)
-
-    def events(self, cm: CompiledMode, t0: float, x0: np.ndarray, sigma) -> list[_Event]:
-        p, tol = self.p, self.options.guard_tol
-        events: list[_Event] = []
-        checks = cm.guard_check(t0, x0, p) if cm.guards else ()
-        n = len(cm.guards)
-        for j, guard in enumerate(cm.guards):
-            delta = tolerance(tol, checks[n + j])
-            rate = None
-            if abs(checks[j]) <= delta:
-                rate = cm.lie_derivative("guard", j)(t0, x0, p, sigma)
-            events.append(self.event("edge", j, guard.value, guard.direction, delta, rate, t0, x0, sigma))
-        if cm.surfaces:
-            sizes = cm.surface_magnitudes(t0, x0, p, sigma)
-        for i, dynamic in enumerate(cm.dynamic):
-            if not dynamic:
-                continue
-            delta = tolerance(tol, sizes[i])
-            rate = None
-            if abs(cm.surface_values[i](t0, x0, p, sigma)) <= delta:
-                rate = sigma[i]  # the side chosen by `branches` is the side it moves to
-            events.append(self.event("surface", i, cm.surface_values[i], 0, delta, rate, t0, x0, sigma))
-        return events
-
-    def event(self, kind, index, value, direction, delta, rate, t0, x0, sigma) -> _Event:
-        """One segment event; ``rate`` is the sign of motion when it starts on its surface."""
-        p = self.p
-        if rate is None:
-            function = make_event(bind(value, p, sigma), direction, t0, None)
-            return _Event(kind, index, function, delta, direction)
-        start = value(t0, x0, p, sigma)
-        if rate == 0:  # tangent: restart once it has left a band around the surface
-            band = 4.0 * delta
-            function = make_event(
-                lambda t, y: abs(value(t, y, p, sigma) - start) - band, 1, t0, None
-            )
-            return _Event("band", index, function, delta, 1)
-        side = delta if rate > 0 else -delta
-        function = make_event(lambda t, y: value(t, y, p, sigma) - start, direction, t0, side)
-        return _Event(kind, index, function, delta, direction)
-
     def integrate(self, cm: CompiledMode, mode, t0: float, x0: np.ndarray):
-        sigma = self.branches(cm, t0, x0, mode)
-        events = self.events(cm, t0, x0, sigma)
-        p, flow, opts = self.p, cm.flow, self.options
+        """Integrate one segment of ``mode`` from ``(t0, x0)`` to its first event or the end."""
+        opts, p = self.options, self.p
+        sigma, sliding = initial_branches(cm, t0, x0, p, opts.guard_tol)
+        if sliding is not None:
+            raise self.stop(
+                ChatteringError,
+                f"chattering in mode {self.describe(mode)!r} at t = {t0:.12g}: the flow pushes "
+                f"the state onto the surface of {cm.surfaces[sliding].origin} from both sides "
+                "(a sliding motion that a single flow cannot follow); model the motion on the "
+                "surface as a mode of its own, e.g. a stick mode",
+                t0, x0, mode,
+            )
+        events = segment_events(cm, t0, x0, p, sigma, opts.guard_tol)
 
         def solve(fun):
             return solve_ivp(
@@ -443,25 +395,64 @@ class _Run:
                 x0,
                 method=opts.method,
                 events=[e.function for e in events] or None,
-                dense_output=opts.dense,
+                dense_output=True,  # event verification needs it; dropped if dense=False
                 rtol=opts.rtol,
                 atol=opts.atol,
                 max_step=opts.max_step,
             )
 
         try:
-            sol = solve(bind(flow, p, sigma))
+            sol = solve(bind(cm.flow, p, sigma))
         except (ArithmeticError, ValueError) as exc:
             self.recover(solve, cm, mode, sigma, t0, x0, exc)
-        self.count_work(sol, mode)
         if sol.status == -1:
+            self.keep(sol.t, sol.y, sol, mode, sol.nfev)
             raise self.stop(
                 SolverError,
                 f"the integrator ({opts.method}) failed in mode {self.describe(mode)!r} at "
                 f"t = {sol.t[-1]:.12g}: {sol.message}",
                 float(sol.t[-1]), sol.y[:, -1], mode,
             )
-        return sol, events, sigma
+        return self.outcome(sol, events, mode), events
+
+    def outcome(self, sol, events: list[SegmentEvent], mode) -> _Outcome:
+        """Keep the segment, up to a crossing hidden inside a step if there is one."""
+        located = [k for k, te in enumerate(sol.t_events) if len(te)] if sol.t_events else []
+        t, y = sol.t, sol.y
+        hidden = self.hidden(sol, events)
+        if hidden is not None:
+            t_cross, k = hidden
+            keep = int(np.searchsorted(t, t_cross, side="left"))
+            t = np.append(t[:keep], t_cross)
+            y = np.column_stack([y[:, :keep], sol.sol(t_cross)])
+            located = [k]
+        self.keep(t, y, sol, mode, sol.nfev)
+        last = len(t) - 1
+        before = max(last - 1, 0)
+        return _Outcome(
+            finished=sol.status == 0 and hidden is None,
+            t=float(t[last]),
+            x=np.array(y[:, last]),
+            t_prev=float(t[before]),
+            x_prev=y[:, before],
+            located=located,
+        )
+
+    def hidden(self, sol, events: list[SegmentEvent]) -> tuple[float, int] | None:
+        """The earliest crossing that scipy's end-point test missed, as ``(t, event index)``."""
+        found = None
+        for k, event in enumerate(events):
+            if event.rate is None:
+                continue
+            columns = list(zip(sol.t, sol.y.T))
+            values = np.array([event.function(t, x) for t, x in columns])
+            rates = np.array([event.rate(t, x) for t, x in columns])
+            when = hidden_crossing(
+                sol.t, values, rates, lambda t: event.function(t, sol.sol(t)), event.direction
+            )
+            if when is not None and (found is None or when < found[0]):
+                found = (when, k)
+        return found
 
     def recover(self, solve, cm: CompiledMode, mode, sigma, t0: float, x0, exc: Exception):
         """A flow raised (``log`` of a negative number, say): keep what can be kept, and stop.
@@ -485,7 +476,7 @@ class _Run:
         except (ArithmeticError, ValueError):  # an event function raised too
             sol = None
         if sol is not None and len(sol.t) > 1:
-            self.count_work(sol, mode)
+            self.keep(sol.t, sol.y, sol, mode, sol.nfev)
             t, x = float(sol.t[-1]), sol.y[:, -1]
         when, error = failures[0] if failures else (t0, exc)
         raise self.stop(
@@ -495,27 +486,23 @@ class _Run:
             t, x, mode,
         ) from None
 
-    def count_work(self, sol, mode) -> None:
-        """Count a segment's work and keep its trajectory."""
+    def keep(self, t: np.ndarray, y: np.ndarray, sol, mode, nfev: int) -> None:
+        """Count a segment's work and keep its steps (and dense output if wanted)."""
         self.counters.n_segments += 1
-        self.counters.n_rhs += int(sol.nfev)
-        self.counters.n_steps += max(len(sol.t) - 1, 0)
-        if len(sol.t) > 1:
-            self.pieces.append(Piece(mode, sol.t, sol.y, sol.sol if self.options.dense else None))
+        self.counters.n_rhs += int(nfev)
+        self.counters.n_steps += max(len(t) - 1, 0)
+        if len(t) > 1:
+            self.pieces.append(Piece(mode, t, y, sol.sol if self.options.dense else None))
 
-    def crossings(self, sol, events: list[_Event]) -> list[_Event]:
+    def crossings(self, outcome: _Outcome, events: list[SegmentEvent]) -> list[SegmentEvent]:
         """The events that happened at the instant the segment stopped."""
-        t_star, x_star = float(sol.t[-1]), sol.y[:, -1]
-        if len(sol.t) < 2:  # an event at the segment's first instant: only what scipy reported
-            return [e for k, e in enumerate(events) if len(sol.t_events[k])]
-        t_prev, x_prev = float(sol.t[-2]), sol.y[:, -2]
         happened = []
         for k, event in enumerate(events):
-            if len(sol.t_events[k]):
+            if k in outcome.located:
                 happened.append(event)
-            elif event.kind != "band":
-                before = event.function(t_prev, x_prev)
-                now = event.function(t_star, x_star)
+            elif event.kind != "band" and outcome.t_prev < outcome.t:
+                before = event.function(outcome.t_prev, outcome.x_prev)
+                now = event.function(outcome.t, outcome.x)
                 if crossed(before, now, event.delta, event.direction):
                     happened.append(event)
         return happened
@@ -526,11 +513,11 @@ class _Run:
         self.open_segment(mode, t, x)
         mode, x, cm = self.enter(mode, t, x)
         while t < self.t_end:
-            sol, events, _ = self.integrate(cm, mode, t, x)
-            t, x = float(sol.t[-1]), np.array(sol.y[:, -1])
-            if sol.status == 0:
+            outcome, events = self.integrate(cm, mode, t, x)
+            t, x = outcome.t, outcome.x
+            if outcome.finished:
                 break
-            happened = self.crossings(sol, events)
+            happened = self.crossings(outcome, events)
             edges = [cm.guards[e.index] for e in happened if e.kind == "edge"]
             self.check_invariant(cm, t, x, "left", mode)
             if edges:

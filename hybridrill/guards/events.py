@@ -14,23 +14,38 @@ is the guard's magnitude, the sum of the absolute values of its terms):
   for ``falling``, and the side the flow moves it to for ``either``.
 * **Simultaneity.** When scipy stops at a crossing at ``t*``, every other guard that crossed in
   the same step and is within ``delta`` of zero at ``t*`` has crossed at the same instant.
+* **Tangent starts.** A function on its surface whose time derivative is zero there too (a
+  flow that keeps the state on the surface) is watched by a band event ``|g - g(t0)| = 4*delta``
+  instead; leaving the band restarts the segment, and the function is then off its surface.
+
+A discontinuity surface of the flow that the state is on at the start of a segment takes the
+branch on which the flow moves the state into that side (:func:`choose_branch`); when the flow
+points onto the surface from both sides the motion is a sliding one, which a single flow cannot
+follow, and the run stops with a diagnosis.
 """
 
 from __future__ import annotations
 
-from typing import Callable
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+from ..compile import CompiledMode, bind
 
 __all__ = [
+    "SLIDING",
+    "SegmentEvent",
     "tolerance",
     "fires_at_entry",
     "crossed",
     "choose_branch",
-    "make_event",
-    "SLIDING",
+    "initial_branches",
+    "segment_events",
 ]
 
 SLIDING = "sliding"
 """Returned by :func:`choose_branch` when the flow points onto the surface from both sides."""
+
+Function = Callable[[float, object], float]
 
 
 def tolerance(guard_tol: float, magnitude: float) -> float:
@@ -84,34 +99,126 @@ def choose_branch(rate_plus: float, rate_minus: float) -> float | str:
     return 0.0
 
 
-def make_event(
-    value: Callable[[float, object], float],
-    direction: int,
-    t0: float,
-    start_value: float | None,
-) -> Callable[[float, object], float]:
-    """Wrap ``value(t, x)`` as a terminal :func:`scipy.integrate.solve_ivp` event.
+def initial_branches(
+    cm: CompiledMode, t: float, x, p: tuple, guard_tol: float
+) -> tuple[tuple[float, ...], int | None]:
+    """The branch of every discontinuity surface of a mode at the start of a segment.
 
-    Parameters
-    ----------
-    value : callable
-        The guard or surface function of ``(t, x)``.
-    direction : int
-        scipy's event direction.
-    t0 : float
-        The segment's start time.
-    start_value : float or None
-        The value to show scipy at ``t0`` instead of the true one (for a function that starts on
-        its surface, see the module docstring); ``None`` to show the true value, in which case
-        ``value`` itself is returned (it must be a function object of this segment alone).
+    Returns
+    -------
+    sigma : tuple of float
+        One branch per surface (inner first, so each surface sees the branches before it).
+    sliding : int or None
+        The index of a surface the flow slides along, if any (the branches after it are then
+        not determined).
     """
-    if start_value is None:
-        event = value
-    else:
+    sigma = [0.0] * len(cm.surfaces)
+    if not sigma:
+        return (), None
+    sizes = cm.surface_magnitudes(t, x, p, tuple(sigma))
+    for i in range(len(sigma)):
+        value = cm.surface_values[i](t, x, p, tuple(sigma))
+        if abs(value) > tolerance(guard_tol, sizes[i]):
+            sigma[i] = 1.0 if value > 0 else -1.0
+            continue
+        rate = cm.lie_derivative("surface", i)
+        rates = []
+        for side in (1.0, -1.0):
+            sigma[i] = side
+            rates.append(rate(t, x, p, tuple(sigma)))
+        choice = choose_branch(*rates)
+        if choice == SLIDING:
+            return tuple(sigma), i
+        sigma[i] = choice
+    return tuple(sigma), None
 
-        def event(t, x):
-            return start_value if t == t0 else value(t, x)
 
-    event.terminal = True
-    event.direction = direction
-    return event
+@dataclass
+class SegmentEvent:
+    """One terminal event of a segment and what its crossing means.
+
+    Attributes
+    ----------
+    kind : {"edge", "surface", "band"}
+        An edge's guard, a discontinuity surface of the flow, or the band of a function that
+        started tangent to its surface (leaving it only restarts the segment).
+    index : int
+        The guard's or surface's index in the compiled mode.
+    function : callable
+        The scipy event function ``(t, x) -> float`` (with ``terminal`` and ``direction``).
+    rate : callable or None
+        Its time derivative along the flow, ``(t, x) -> float`` (``None`` for a band).
+    delta : float
+        Its zero tolerance.
+    direction : int
+    """
+
+    kind: str
+    index: int
+    function: Function
+    rate: Function | None
+    delta: float
+    direction: int
+
+
+def _scipy_event(function: Function, direction: int, t0: float, start: float | None) -> Function:
+    """Make ``function`` a terminal scipy event, showing ``start`` at ``t0`` if given."""
+    if start is not None:
+        inner = function
+
+        def function(t, x):
+            return start if t == t0 else inner(t, x)
+
+    function.terminal = True
+    function.direction = direction
+    return function
+
+
+def _event(kind, index, value, rate, direction, delta, moving, t0, x0, p, sigma) -> SegmentEvent:
+    """One segment event; ``moving`` is the sign of motion if it starts on its surface."""
+    rate = bind(rate, p, sigma)
+    if moving is None:  # off its surface: the function itself
+        function = _scipy_event(bind(value, p, sigma), direction, t0, None)
+        return SegmentEvent(kind, index, function, rate, delta, direction)
+    start = value(t0, x0, p, sigma)
+    if moving == 0:  # tangent: restart once it has left a band around the surface
+        band = 4.0 * delta
+        function = _scipy_event(lambda t, y: abs(value(t, y, p, sigma) - start) - band, 1, t0, None)
+        return SegmentEvent("band", index, function, None, delta, 1)
+    # on its surface and leaving it: shift it to be exactly zero at t0, and show scipy the side
+    # it moves to, so that leaving is not a crossing but coming back is
+    side = delta if moving > 0 else -delta
+    function = _scipy_event(lambda t, y: value(t, y, p, sigma) - start, direction, t0, side)
+    return SegmentEvent(kind, index, function, rate, delta, direction)
+
+
+def segment_events(
+    cm: CompiledMode, t0: float, x0, p: tuple, sigma: Sequence[float], guard_tol: float
+) -> list[SegmentEvent]:
+    """The events of a segment of mode ``cm`` that starts at ``(t0, x0)`` with branches
+    ``sigma``: one per guard, then one per surface that depends on time or the state."""
+    events: list[SegmentEvent] = []
+    n = len(cm.guards)
+    checks = cm.guard_check(t0, x0, p) if n else ()
+    for j, guard in enumerate(cm.guards):
+        delta = tolerance(guard_tol, checks[n + j])
+        rate = cm.lie_derivative("guard", j)
+        moving = None
+        if abs(checks[j]) <= delta:
+            moving = rate(t0, x0, p, sigma)
+        events.append(
+            _event("edge", j, guard.value, rate, guard.direction, delta, moving, t0, x0, p, sigma)
+        )
+    sizes = cm.surface_magnitudes(t0, x0, p, sigma) if cm.surfaces else ()
+    for i, dynamic in enumerate(cm.dynamic):
+        if not dynamic:
+            continue
+        delta = tolerance(guard_tol, sizes[i])
+        moving = None
+        if abs(cm.surface_values[i](t0, x0, p, sigma)) <= delta:
+            moving = sigma[i]  # the branch chosen is the side the flow moves the state to
+        rate = cm.lie_derivative("surface", i)
+        events.append(
+            _event("surface", i, cm.surface_values[i], rate, 0, delta, moving, t0, x0, p, sigma)
+        )
+    return events

@@ -210,6 +210,8 @@ class _Builder:
         if not isinstance(node.func, ast.Name):
             raise self.fail("only calls of whitelisted functions by name are allowed")
         name = node.func.id
+        if name.startswith("__"):
+            raise self.fail(f"dunder names such as {name!r} are not allowed")
         if name not in FUNCTIONS:
             allowed = ", ".join(sorted(FUNCTIONS))
             raise self.fail(f"function {name!r} is not allowed; allowed functions: {allowed}")
@@ -346,6 +348,6 @@ def parse_condition(
     >>> import sympy as sp
     >>> w = sp.Symbol("w")
     >>> parse_condition("-1 < w < 1", {"w": w})
-    (w > -1) & (w < 1)
+    (-1 < w) & (w < 1)
     """
     return _parse(text, symbols, path, file, lambda b, node: b.condition(node))

@@ -45,7 +45,7 @@ from typing import Mapping
 
 import sympy as sp
 
-from ..automaton import Edge, HybridAutomaton, Mode
+from ..automaton import Edge, HybridAutomaton, Mode, check_parameters, check_states
 from ..errors import ModelError, ModelFileError
 from ..model import Model
 from ..simulate import SimulationOptions
@@ -151,6 +151,14 @@ def _read_automaton(section: Table, parameters: Mapping[str, float], name: str):
 
 def _build_automaton(section: Table, parameters: Mapping[str, float], name: str):
     states = section.take_str_list("states", required=True)
+    try:
+        check_states(states)
+    except ModelError as exc:
+        raise ModelFileError(exc.message, ("automaton", *exc.path), section.file) from None
+    try:
+        check_parameters(parameters, states)  # [parameters] is a top-level table
+    except ModelError as exc:
+        raise ModelFileError(exc.message, exc.path, section.file) from None
     symbols = _symbols(states, parameters)
     initial_mode = section.take_str("initial_mode")
     init = section.take_table("initial_state")

@@ -1,0 +1,140 @@
+"""Model files: the schema of the issue works as written; every error names file and key."""
+
+import math
+import textwrap
+
+import pytest
+
+from hybridrill import ExpressionError, ModelError, ModelFileError
+from hybridrill.io.modelfile import load_model, loads_model
+
+from conftest import EXAMPLES
+
+BASE = (EXAMPLES / "spring_bit.toml").read_text()
+
+
+def test_schema_as_written_in_the_issue():
+    model = load_model(EXAMPLES / "spring_bit.toml")
+    assert model.name == "spring-driven-bit"
+    a = model.automaton
+    assert a.states == ("phi_r", "phi_b", "w_b")
+    assert list(a.modes) == ["stick", "slip"]
+    assert [e.label for e in a.edges] == ["stick->slip", "slip->stick"]
+    assert a.edges[0].direction == "rising" and a.edges[1].direction == "falling"
+    assert str(a.edges[1].reset["w_b"]) == "0"
+    assert model.t_end == 60.0
+    assert model.settings == {"rtol": 1e-10, "atol": 1e-12}
+    assert dict(model.parameters) == dict(J=0.0318, k=0.073, Ts=8.0, Tc=5.0, Omega=16.0)
+
+
+def test_optional_keys():
+    text = BASE.replace(
+        'reset = { w_b = "0" }',
+        'reset = { w_b = "0" }\npriority = 2\nname = "stall"',
+    ).replace(
+        '[automaton.modes.slip]', '[automaton.modes.slip]\ninvariant = "w_b >= 0"'
+    ).replace("[simulation]", '[simulation]\nmethod = "RK45"\nmax_events = 500\ndense = false')
+    model = loads_model(text)
+    edge = model.automaton.edges[1]
+    assert (edge.label, edge.priority) == ("stall", 2)
+    assert model.automaton.modes["slip"].invariant is not None
+    result = model.simulate()
+    assert result.trace.edges[1] == "stall"
+    assert model.options().method == "RK45"
+
+
+def replace(old, new):
+    assert old in BASE, old
+    return BASE.replace(old, new, 1)
+
+
+@pytest.mark.parametrize(
+    "text, key, message",
+    [
+        ("[model\nname = 1", "", "invalid TOML"),
+        (replace('name = "spring-driven-bit"', "name = 3"), "model.name", "expected a string"),
+        (replace("[model]", "[model]\nnmae = 1"), "model.nmae", "unknown key 'nmae'"),
+        (replace("[simulation]", "[simulation]\nrtoll = 1"), "simulation.rtoll", "unknown key"),
+        (replace("rtol = 1e-10", "rtol = -1"), "simulation.rtol", "positive number"),
+        (replace("rtol = 1e-10", 'rtol = "tight"'), "simulation.rtol", "expected a number"),
+        (replace("t_end = 60.0", "t_end = nan"), "simulation.t_end", "finite"),
+        (replace("[simulation]", '[simulation]\nmethod = "Euler"'), "simulation.method",
+         "unknown method"),
+        (replace("J = 0.0318", "J = inf"), "parameters.J", "finite"),
+        (replace("J = 0.0318", "J = nan"), "parameters.J", "finite"),
+        (replace("J = 0.0318", 'J = "heavy"'), "parameters.J", "expected a number"),
+        (replace("J = 0.0318", "J = true"), "parameters.J", "expected a number"),
+        (replace("J = 0.0318", "__class__ = 1.0"), "parameters", "invalid parameter name"),
+        (replace('states = ["phi_r", "phi_b", "w_b"]', 'states = "phi_r"'), "automaton.states",
+         "expected an array of strings"),
+        (replace('states = ["phi_r", "phi_b", "w_b"]', "states = []"), "automaton.states",
+         "at least one state"),
+        (replace('states = ["phi_r", "phi_b", "w_b"]', 'states = ["phi_r", "phi_r", "w_b"]'),
+         "automaton.states", "declared twice"),
+        (replace('initial_mode = "stick"', 'initial_mode = "stuck"'), "automaton.initial_mode",
+         "unknown mode 'stuck'"),
+        (replace("phi_b = 0.0, w_b = 0.0 }", "phi_b = 0.0 }"), "automaton.initial_state",
+         "no initial value for state(s) 'w_b'"),
+        (replace("w_b = 0.0 }", "w_b = nan }"), "automaton.initial_state.w_b", "finite"),
+        (replace('flow = { phi_r = "Omega", phi_b = "0", w_b = "0" }', "flow = {}"),
+         "automaton.modes.stick.flow", "no flow for state(s)"),
+        (replace('phi_b = "0", w_b = "0" }', 'phi_b = "0", w_b = "0", x = "1" }'),
+         "automaton.modes.stick.flow.x", "unknown state 'x'"),
+        (replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', 'w_b = "(k*(phi_r - phi_b) - Tcc)/J"'),
+         "automaton.modes.slip.flow.w_b", "unknown symbol 'Tcc'"),
+        (replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', 'w_b = "__import__(\'os\')"'),
+         "automaton.modes.slip.flow.w_b", "dunder"),
+        (replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', "w_b = true"),
+         "automaton.modes.slip.flow.w_b", "expected a string"),
+        (replace("[automaton.modes.slip]", "[automaton.modes.slip]\nflw = 1"),
+         "automaton.modes.slip.flw", "unknown key 'flw'"),
+        (replace('guard = "w_b"', 'guard = "w_b.real"'), "automaton.edges[1].guard", "attribute"),
+        (replace('guard = "w_b"', 'guard = "omega"'), "automaton.edges[1].guard",
+         "unknown symbol 'omega'"),
+        (replace('guard = "w_b"', 'guard = "0"'), "automaton.edges[1].guard", "constant"),
+        (replace('guard = "w_b"\n', ""), "automaton.edges[1]", "missing required key 'guard'"),
+        (replace('direction = "falling"', 'direction = "down"'), "automaton.edges[1].direction",
+         "not one of rising, falling, either"),
+        (replace('target = "stick"', 'target = "stuck"'), "automaton.edges[1].target",
+         "unknown mode 'stuck'"),
+        (replace('reset = { w_b = "0" }', 'reset = { v = "0" }'), "automaton.edges[1].reset.v",
+         "unknown state 'v'"),
+        (replace('reset = { w_b = "0" }', 'reset = { w_b = "0" }\npriority = 1.5'),
+         "automaton.edges[1].priority", "expected an integer"),
+        (replace("[[automaton.edges]]", "[[automaton.edges]]\nwhen = 1"),
+         "automaton.edges[0].when", "unknown key 'when'"),
+        (BASE.split("[automaton]")[0], "", "missing required key 'automaton'"),
+        (replace("[automaton.modes.stick]", "[automaton.modes.__init__]"),
+         "automaton.modes", "invalid mode name"),
+    ],
+)
+def test_errors_name_the_file_and_the_key(text, key, message):
+    with pytest.raises(ModelError) as caught:
+        loads_model(text, file="bad.toml")
+    error = caught.value
+    assert isinstance(error, (ModelFileError, ExpressionError))
+    assert error.file == "bad.toml"
+    assert error.key == key
+    assert message in str(error)
+    assert str(error).startswith("bad.toml: ")
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(ModelFileError, match="cannot read"):
+        load_model(tmp_path / "missing.toml")
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(ModelFileError, match="not UTF-8"):
+        load_model(binary)
+
+
+def test_no_end_time():
+    model = loads_model(replace("t_end = 60.0\n", ""), file="m.toml")
+    with pytest.raises(ModelError, match="no end time"):
+        model.simulate()
+    assert model.simulate(t_end=1.0).status == "completed"
+
+
+def test_numbers_in_flows_and_resets_are_accepted():
+    model = loads_model(replace('phi_b = "0", w_b = "0" }', "phi_b = 0, w_b = 0.0 }"))
+    assert float(model.automaton.modes["stick"].flow["w_b"]) == 0.0
