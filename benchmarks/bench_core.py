@@ -51,8 +51,16 @@ def hand_written(p: dict, t_end: float, method: str, rtol: float, atol: float):
     switches, pieces, nfev = [], [], 0
     while t < t_end:
         fun, event = (stick, breakaway) if mode == "stick" else (slip, stops)
-        sol = solve_ivp(fun, (t, t_end), y, method=method, rtol=rtol, atol=atol,
-                        events=[event], dense_output=True)
+        sol = solve_ivp(
+            fun,
+            (t, t_end),
+            y,
+            method=method,
+            rtol=rtol,
+            atol=atol,
+            events=[event],
+            dense_output=True,
+        )
         nfev += sol.nfev
         pieces.append(sol.sol)
         t, y = sol.t[-1], sol.y[:, -1].copy()
@@ -91,18 +99,28 @@ def main() -> None:
 
     ours_switches = result.trace.times()
     agreement = float(np.max(np.abs(ours_switches - switches)))
-    print(f"machine: {platform.machine()}, {platform.python_implementation()} "
-          f"{platform.python_version()}, hybridrill {hybridrill.__version__}")
-    print(f"model: {EXAMPLE.name}, t_end = {args.t_end:g} s, {args.method}, "
-          f"rtol = {args.rtol:g}, atol = {args.atol:g}, {args.repeats} repeats, interleaved")
+    print(
+        f"machine: {platform.machine()}, {platform.python_implementation()} "
+        f"{platform.python_version()}, hybridrill {hybridrill.__version__}"
+    )
+    print(
+        f"model: {EXAMPLE.name}, t_end = {args.t_end:g} s, {args.method}, "
+        f"rtol = {args.rtol:g}, atol = {args.atol:g}, {args.repeats} repeats, interleaved"
+    )
     print(f"compile (once, cached afterwards): {compile_s:.3f} s")
     print(f"{'':24} {'min [s]':>10} {'median [s]':>11} {'rhs evals':>10} {'events':>7}")
-    print(f"{'hybridrill (scipy)':24} {min(ours):10.4f} {statistics.median(ours):11.4f} "
-          f"{result.counters.n_rhs:10d} {result.counters.n_events:7d}")
-    print(f"{'hand-written loop':24} {min(theirs):10.4f} {statistics.median(theirs):11.4f} "
-          f"{nfev:10d} {len(switches):7d}")
-    print(f"ratio hybridrill / hand-written: min {min(ours) / min(theirs):.3f}, "
-          f"median {statistics.median(ours) / statistics.median(theirs):.3f} (target <= 1.5)")
+    print(
+        f"{'hybridrill (scipy)':24} {min(ours):10.4f} {statistics.median(ours):11.4f} "
+        f"{result.counters.n_rhs:10d} {result.counters.n_events:7d}"
+    )
+    print(
+        f"{'hand-written loop':24} {min(theirs):10.4f} {statistics.median(theirs):11.4f} "
+        f"{nfev:10d} {len(switches):7d}"
+    )
+    print(
+        f"ratio hybridrill / hand-written: min {min(ours) / min(theirs):.3f}, "
+        f"median {statistics.median(ours) / statistics.median(theirs):.3f} (target <= 1.5)"
+    )
     print(f"largest difference of switching times: {agreement:.3g} s")
     if not math.isfinite(agreement) or len(ours_switches) != len(switches):
         raise SystemExit("the two loops disagree")

@@ -34,9 +34,9 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Iterable, Mapping, Sequence
 
 import sympy as sp
 
@@ -319,18 +319,23 @@ class HybridAutomaton:
             check_expression(guard, self._known(), (*where, "guard"))
             if not guard.free_symbols:
                 raise ModelError(
-                    f"the guard of edge {edge.label!r} is the constant {guard}: it never crosses zero",
+                    f"the guard of edge {edge.label!r} is the constant {guard}: "
+                    "it never crosses zero",
                     (*where, "guard"),
                 )
             reset = {}
             for state, expr in edge.reset.items():
                 if state not in self.states:
-                    raise ModelError(_unknown("state", state, self.states), (*where, "reset", state))
+                    raise ModelError(
+                        _unknown("state", state, self.states), (*where, "reset", state)
+                    )
                 expr = self._canonical(expr)
                 check_expression(expr, self._known(), (*where, "reset", state))
                 reset[state] = expr
             checked.append(
-                Edge(edge.source, edge.target, guard, edge.direction, reset, edge.priority, edge.name)
+                Edge(
+                    edge.source, edge.target, guard, edge.direction, reset, edge.priority, edge.name
+                )
             )
         return checked
 

@@ -18,7 +18,7 @@ import argparse
 import json
 import math
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 from .errors import ModelError, SimulationStopped
 from .io.modelfile import load_model
@@ -64,8 +64,13 @@ def build_parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="simulate a model file")
     run.add_argument("model", help="the model file (TOML)")
     run.add_argument(
-        "--set", dest="assignments", action="append", type=_assignment, default=[],
-        metavar="NAME=VALUE", help="override a parameter (repeatable)",
+        "--set",
+        dest="assignments",
+        action="append",
+        type=_assignment,
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter (repeatable)",
     )
     run.add_argument("--t-end", type=float, help="end time (default: the file's)")
     run.add_argument("--rtol", type=_positive, help="relative tolerance")
@@ -117,7 +122,10 @@ def _run(args) -> int:
     code = EXIT_OK
     try:
         result = model.simulate(
-            parameters=parameters, t_end=args.t_end, rtol=args.rtol, atol=args.atol,
+            parameters=parameters,
+            t_end=args.t_end,
+            rtol=args.rtol,
+            atol=args.atol,
             method=args.method,
         )
     except SimulationStopped as stop:

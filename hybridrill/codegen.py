@@ -19,7 +19,7 @@ from __future__ import annotations
 import itertools
 import linecache
 import math
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter

@@ -23,14 +23,14 @@ from __future__ import annotations
 import time
 import types
 import weakref
+from collections.abc import Callable, Hashable
 from dataclasses import dataclass
-from typing import Callable, Hashable, Sequence
 
 import sympy as sp
 
 from .automaton import Edge, HybridAutomaton
 from .codegen import Argument, generate
-from .guards.surfaces import Surface, freeze
+from .guards.surfaces import freeze
 from .symbolic import t as TIME
 
 __all__ = [
@@ -53,7 +53,10 @@ def bind(function: Numeric, *trailing: object) -> Numeric:
     code directly, without a wrapper.
     """
     bound = types.FunctionType(
-        function.__code__, function.__globals__, function.__name__, tuple(trailing),
+        function.__code__,
+        function.__globals__,
+        function.__name__,
+        tuple(trailing),
         function.__closure__,
     )
     return bound
@@ -136,7 +139,9 @@ class CompiledMode:
         varying = {TIME, *self._x}
         self.dynamic: list[bool] = [bool(s.expr.free_symbols & varying) for s in self.surfaces]
         self.guards: list[CompiledGuard] = [
-            CompiledGuard(edge, i, self._kernel(g, f"guard{i}"), edge.sign, self._reset(automaton, edge))
+            CompiledGuard(
+                edge, i, self._kernel(g, f"guard{i}"), edge.sign, self._reset(automaton, edge)
+            )
             for i, (edge, g) in enumerate(zip(edges, self._guards_frozen))
         ]
         # guard values as written (no frozen branch), with their magnitudes: used at entry
@@ -158,7 +163,11 @@ class CompiledMode:
 
     def _arguments(self, branches: bool = True) -> list[Argument]:
         """``(t, x, p, s)``, or ``(t, x, p)`` without the branch vector."""
-        arguments = [Argument("t", TIME), Argument("x", self._x, array=True), Argument("p", self._p)]
+        arguments = [
+            Argument("t", TIME),
+            Argument("x", self._x, array=True),
+            Argument("p", self._p),
+        ]
         return [*arguments, Argument("s", self._s)] if branches else arguments
 
     def _kernel(self, exprs, name: str, branches: bool = True) -> Numeric:
@@ -232,7 +241,7 @@ class CompiledAutomaton:
         return tuple(self._modes)
 
 
-_CACHE: "weakref.WeakKeyDictionary[HybridAutomaton, CompiledAutomaton]" = weakref.WeakKeyDictionary()
+_CACHE: weakref.WeakKeyDictionary[HybridAutomaton, CompiledAutomaton] = weakref.WeakKeyDictionary()
 
 
 def compile_automaton(automaton: HybridAutomaton) -> CompiledAutomaton:

@@ -12,7 +12,8 @@ Two families:
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
     from .simulate import Result
@@ -62,7 +63,7 @@ class ModelError(HybridrillError, ValueError):
         where = ": ".join(part for part in (self.file, self.key) if part)
         return f"{where}: {self.message}" if where else self.message
 
-    def located(self, prefix: Sequence[str] = (), file: str | None = None) -> "ModelError":
+    def located(self, prefix: Sequence[str] = (), file: str | None = None) -> ModelError:
         """Return a copy of this error moved under ``prefix`` and into ``file``."""
         return type(self)(self.message, (*prefix, *self.path), file or self.file)
 
@@ -88,7 +89,7 @@ class SimulationStopped(HybridrillError):
 
     status = "failed"
 
-    def __init__(self, message: str, result: "Result"):
+    def __init__(self, message: str, result: Result):
         self.message = message
         self.result = result
         super().__init__(message)

@@ -14,9 +14,11 @@ One call of :func:`simulate` alternates *segments* and *events*:
 The crossing rules (on-surface tolerance, zero at the start, entry cascade, simultaneity) are
 those of :mod:`hybridrill.guards.events`. After each segment, :mod:`hybridrill.guards.verify`
 looks for crossings that scipy's end-point test misses (a guard going through zero and back
-within one step) and, if it finds one, cuts the segment there. Limits on events per unit of simulated time and in
-total stop Zeno runs with a :class:`~hybridrill.errors.ZenoError` that carries the partial
-result; a failure of the integrator raises :class:`~hybridrill.errors.SolverError`, likewise.
+within one step) and, if it finds one, cuts the segment there.
+
+Limits on events per unit of simulated time and in total stop Zeno runs with a
+:class:`~hybridrill.errors.ZenoError` that carries the partial result; a failure of the
+integrator raises :class:`~hybridrill.errors.SolverError`, likewise.
 """
 
 from __future__ import annotations
@@ -25,8 +27,8 @@ import math
 import time
 from collections import Counter as _Tally
 from collections import deque
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass, fields
-from typing import Hashable, Mapping
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -303,7 +305,9 @@ class _Run:
             raise self.stop(
                 ZenoError,
                 f"more than {opts.max_events} events (max_events); the last at t = {t:.12g}",
-                t, x, mode,
+                t,
+                x,
+                mode,
             )
         if len(self.recent) == opts.rate_window:
             first = self.recent[0][0]
@@ -316,7 +320,9 @@ class _Run:
                     f"Zeno behaviour: {opts.rate_window} events within {span:.3g} time units "
                     f"(limit {opts.max_event_rate:g} per unit time) from t = {first:.12g} to "
                     f"t = {t:.12g}; cycling: {names}",
-                    t, x, mode,
+                    t,
+                    x,
+                    mode,
                 )
 
     # -- invariants ----------------------------------------------------------------------------
@@ -328,7 +334,9 @@ class _Run:
                 SolverError,
                 f"the state {when} mode {self.describe(mode)!r} at t = {t:.12g} outside its "
                 f"invariant {cm.invariant_text}; the mode's guards do not cover its boundary",
-                t, x, mode,
+                t,
+                x,
+                mode,
             )
 
     # -- discrete steps ------------------------------------------------------------------------
@@ -353,7 +361,9 @@ class _Run:
             ZenoError,
             f"an instantaneous cascade of edges at t = {t:.12g} did not settle after "
             f"{self.options.max_cascade} edges (max_cascade); the last: {chain}",
-            t, x, mode,
+            t,
+            x,
+            mode,
         )
 
     def take(self, guard, t: float, x: np.ndarray, mode):
@@ -365,7 +375,9 @@ class _Run:
                     SolverError,
                     f"the reset of edge {guard.edge.label!r} at t = {t:.12g} gave a non-finite "
                     "state",
-                    t, x, mode,
+                    t,
+                    x,
+                    mode,
                 )
         self.counters.n_transitions += 1
         self.open_segment(guard.target, t, x)
@@ -384,7 +396,9 @@ class _Run:
                 f"the state onto the surface of {cm.surfaces[sliding].origin} from both sides "
                 "(a sliding motion that a single flow cannot follow); model the motion on the "
                 "surface as a mode of its own, e.g. a stick mode",
-                t0, x0, mode,
+                t0,
+                x0,
+                mode,
             )
         events = segment_events(cm, t0, x0, p, sigma, opts.guard_tol)
 
@@ -411,7 +425,9 @@ class _Run:
                 SolverError,
                 f"the integrator ({opts.method}) failed in mode {self.describe(mode)!r} at "
                 f"t = {sol.t[-1]:.12g}: {sol.message}",
-                float(sol.t[-1]), sol.y[:, -1], mode,
+                float(sol.t[-1]),
+                sol.y[:, -1],
+                mode,
             )
         return self.outcome(sol, events, mode), events
 
@@ -447,9 +463,8 @@ class _Run:
             columns = list(zip(sol.t, sol.y.T))
             values = np.array([event.function(t, x) for t, x in columns])
             rates = np.array([event.rate(t, x) for t, x in columns])
-            when = hidden_crossing(
-                sol.t, values, rates, lambda t: event.function(t, sol.sol(t)), event.direction
-            )
+            along = _along(event.function, sol.sol)
+            when = hidden_crossing(sol.t, values, rates, along, event.direction)
             if when is not None and (found is None or when < found[0]):
                 found = (when, k)
         return found
@@ -483,7 +498,9 @@ class _Run:
             SolverError,
             f"evaluating the flow of mode {self.describe(mode)!r} failed at t = {when:.12g}: "
             f"{type(error).__name__}: {error}; the run is kept up to t = {t:.12g}",
-            t, x, mode,
+            t,
+            x,
+            mode,
         ) from None
 
     def keep(self, t: np.ndarray, y: np.ndarray, sol, mode, nfev: int) -> None:
@@ -530,6 +547,11 @@ class _Run:
                 self.count_event(t, f"surface {what}" if what else "band", mode, x)
         self.check_invariant(cm, t, x, "ended in", mode)
         return self.result("completed", "", t, x, mode)
+
+
+def _along(function, dense):
+    """``function(t, x(t))`` along a segment's dense output ``x``."""
+    return lambda t: function(t, dense(t))
 
 
 def _best(guards):

@@ -8,8 +8,8 @@ cascade of edges passes through appears as a segment of zero duration.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Hashable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Hashable, Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -132,7 +132,5 @@ class ModeTrace(Sequence[Segment]):
                 continue
             i, s = row
             mode = ",".join(f"{v}" for v in s.label.values())
-            lines.append(
-                f"{i:>5}  {s.t_start:>14.9g}  {s.t_end:>14.9g}  {mode:<24} {s.edge or ''}"
-            )
+            lines.append(f"{i:>5}  {s.t_start:>14.9g}  {s.t_end:>14.9g}  {mode:<24} {s.edge or ''}")
         return "\n".join(lines)

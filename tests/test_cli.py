@@ -7,10 +7,9 @@ import subprocess
 import sys
 
 import pytest
+from conftest import EXAMPLES
 
 from hybridrill.cli import main
-
-from conftest import EXAMPLES
 
 MODEL = str(EXAMPLES / "spring_bit.toml")
 
@@ -56,8 +55,19 @@ def test_run_json_has_the_stable_keys(capsys):
     code, out, _ = run(capsys, "run", MODEL, "--json", "--set", "Omega=10", "--t-end", "30")
     assert code == 0
     doc = json.loads(out)
-    for key in ("model", "parameters", "t_end", "status", "message", "n_events", "n_rhs",
-                "timing", "segments", "final_state", "metrics"):
+    for key in (
+        "model",
+        "parameters",
+        "t_end",
+        "status",
+        "message",
+        "n_events",
+        "n_rhs",
+        "timing",
+        "segments",
+        "final_state",
+        "metrics",
+    ):
         assert key in doc
     assert doc["model"] == "spring-driven-bit"
     assert doc["parameters"]["Omega"] == 10.0
@@ -74,8 +84,9 @@ def test_run_json_has_the_stable_keys(capsys):
 
 
 def test_run_tolerances_and_method(capsys):
-    code, out, _ = run(capsys, "run", MODEL, "--json", "--rtol", "1e-6", "--atol", "1e-8",
-                       "--method", "RK45")
+    code, out, _ = run(
+        capsys, "run", MODEL, "--json", "--rtol", "1e-6", "--atol", "1e-8", "--method", "RK45"
+    )
     assert code == 0
     coarse = json.loads(out)
     _, out, _ = run(capsys, "run", MODEL, "--json")
@@ -97,8 +108,9 @@ def test_run_csv(tmp_path, capsys):
 def test_zeno_run_exits_3_and_keeps_its_output(tmp_path, capsys):
     ball = tmp_path / "ball.toml"
     ball.write_text(BALL)
-    code, out, err = run(capsys, "run", str(ball), "--json", "--csv", str(tmp_path / "b.csv"),
-                         "--dt", "0.01")
+    code, out, err = run(
+        capsys, "run", str(ball), "--json", "--csv", str(tmp_path / "b.csv"), "--dt", "0.01"
+    )
     assert code == 3
     doc = json.loads(out)
     assert doc["status"] == "zeno"
@@ -143,9 +155,13 @@ def test_check_and_show(capsys):
 
 def test_errors_from_the_real_command_have_no_traceback(tmp_path):
     bad = tmp_path / "bad.toml"
-    bad.write_text((EXAMPLES / "spring_bit.toml").read_text().replace('guard = "w_b"', 'guard = "w_b.real"'))
+    bad.write_text(
+        (EXAMPLES / "spring_bit.toml").read_text().replace('guard = "w_b"', 'guard = "w_b.real"')
+    )
     for args in (["check", str(bad)], ["run", str(bad)], ["show", str(bad)]):
-        done = subprocess.run([sys.executable, "-m", "hybridrill", *args], capture_output=True, text=True)
+        done = subprocess.run(
+            [sys.executable, "-m", "hybridrill", *args], capture_output=True, text=True
+        )
         assert done.returncode == 2
         assert "Traceback" not in done.stderr
         lines = done.stderr.strip().splitlines()

@@ -6,14 +6,13 @@ import time
 
 import numpy as np
 import pytest
+from conftest import EXAMPLES
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 
 from hybridrill import Edge, HybridAutomaton, Mode, ZenoError, simulate
 from hybridrill.io.modelfile import load_model
-
-from conftest import EXAMPLES
 
 TIGHT = dict(rtol=1e-10, atol=1e-12)
 

@@ -1,6 +1,5 @@
 """The safe expression parser: the whitelist, the refusals, the bounds."""
 
-import pathlib
 import time
 
 import pytest
@@ -22,7 +21,10 @@ SYMBOLS = {"x": x, "y": y, "k": k, "t": sp.Symbol("t")}
         ("-x + +y", -x + y),
         ("x**2 / 2", x**2 / 2),
         ("2.5e-3*x", sp.Float(2.5e-3) * x),
-        ("sin(x) + cos(y) + exp(-x) + log(k) + sqrt(x)", sp.sin(x) + sp.cos(y) + sp.exp(-x) + sp.log(k) + sp.sqrt(x)),
+        (
+            "sin(x) + cos(y) + exp(-x) + log(k) + sqrt(x)",
+            sp.sin(x) + sp.cos(y) + sp.exp(-x) + sp.log(k) + sp.sqrt(x),
+        ),
         ("abs(x) + Abs(y) + sign(x) + sgn(y)", sp.Abs(x) + sp.Abs(y) + sp.sign(x) + sp.sign(y)),
         ("min(x, y, 1) + max(x, 0)", sp.Min(x, y, 1) + sp.Max(x, 0)),
         ("atan2(y, x) + tanh(x)", sp.atan2(y, x) + sp.tanh(x)),
@@ -92,7 +94,9 @@ def test_symbols_shadow_constants():
     ],
 )
 def test_refused_expressions(text, reason):
-    with pytest.raises(ExpressionError, match=reason.replace("(", r"\(").replace("*", r"\*")) as caught:
+    with pytest.raises(
+        ExpressionError, match=reason.replace("(", r"\(").replace("*", r"\*")
+    ) as caught:
         parse_expression(text, SYMBOLS, path=("modes", "slip", "flow", "w_b"), file="m.toml")
     assert str(caught.value).startswith("m.toml: modes.slip.flow.w_b: cannot parse")
 
@@ -102,7 +106,7 @@ def test_expression_that_would_write_a_file_writes_nothing(tmp_path):
     for text in (
         f"open({str(target)!r}, 'w').write('x')",
         f"__import__('pathlib').Path({str(target)!r}).write_text('x')",
-        f"().__class__.__base__.__subclasses__()",
+        "().__class__.__base__.__subclasses__()",
     ):
         with pytest.raises(ExpressionError):
             parse_expression(text, SYMBOLS)

@@ -1,14 +1,10 @@
 """Model files: the schema of the issue works as written; every error names file and key."""
 
-import math
-import textwrap
-
 import pytest
+from conftest import EXAMPLES
 
 from hybridrill import ExpressionError, ModelError, ModelFileError
 from hybridrill.io.modelfile import load_model, loads_model
-
-from conftest import EXAMPLES
 
 BASE = (EXAMPLES / "spring_bit.toml").read_text()
 
@@ -28,12 +24,14 @@ def test_schema_as_written_in_the_issue():
 
 
 def test_optional_keys():
-    text = BASE.replace(
-        'reset = { w_b = "0" }',
-        'reset = { w_b = "0" }\npriority = 2\nname = "stall"',
-    ).replace(
-        '[automaton.modes.slip]', '[automaton.modes.slip]\ninvariant = "w_b >= 0"'
-    ).replace("[simulation]", '[simulation]\nmethod = "RK45"\nmax_events = 500\ndense = false')
+    text = (
+        BASE.replace(
+            'reset = { w_b = "0" }',
+            'reset = { w_b = "0" }\npriority = 2\nname = "stall"',
+        )
+        .replace("[automaton.modes.slip]", '[automaton.modes.slip]\ninvariant = "w_b >= 0"')
+        .replace("[simulation]", '[simulation]\nmethod = "RK45"\nmax_events = 500\ndense = false')
+    )
     model = loads_model(text)
     edge = model.automaton.edges[1]
     assert (edge.label, edge.priority) == ("stall", 2)
@@ -58,54 +56,111 @@ def replace(old, new):
         (replace("rtol = 1e-10", "rtol = -1"), "simulation.rtol", "positive number"),
         (replace("rtol = 1e-10", 'rtol = "tight"'), "simulation.rtol", "expected a number"),
         (replace("t_end = 60.0", "t_end = nan"), "simulation.t_end", "finite"),
-        (replace("[simulation]", '[simulation]\nmethod = "Euler"'), "simulation.method",
-         "unknown method"),
+        (
+            replace("[simulation]", '[simulation]\nmethod = "Euler"'),
+            "simulation.method",
+            "unknown method",
+        ),
         (replace("J = 0.0318", "J = inf"), "parameters.J", "finite"),
         (replace("J = 0.0318", "J = nan"), "parameters.J", "finite"),
         (replace("J = 0.0318", 'J = "heavy"'), "parameters.J", "expected a number"),
         (replace("J = 0.0318", "J = true"), "parameters.J", "expected a number"),
         (replace("J = 0.0318", "__class__ = 1.0"), "parameters", "invalid parameter name"),
-        (replace('states = ["phi_r", "phi_b", "w_b"]', 'states = "phi_r"'), "automaton.states",
-         "expected an array of strings"),
-        (replace('states = ["phi_r", "phi_b", "w_b"]', "states = []"), "automaton.states",
-         "at least one state"),
-        (replace('states = ["phi_r", "phi_b", "w_b"]', 'states = ["phi_r", "phi_r", "w_b"]'),
-         "automaton.states", "declared twice"),
-        (replace('initial_mode = "stick"', 'initial_mode = "stuck"'), "automaton.initial_mode",
-         "unknown mode 'stuck'"),
-        (replace("phi_b = 0.0, w_b = 0.0 }", "phi_b = 0.0 }"), "automaton.initial_state",
-         "no initial value for state(s) 'w_b'"),
+        (
+            replace('states = ["phi_r", "phi_b", "w_b"]', 'states = "phi_r"'),
+            "automaton.states",
+            "expected an array of strings",
+        ),
+        (
+            replace('states = ["phi_r", "phi_b", "w_b"]', "states = []"),
+            "automaton.states",
+            "at least one state",
+        ),
+        (
+            replace('states = ["phi_r", "phi_b", "w_b"]', 'states = ["phi_r", "phi_r", "w_b"]'),
+            "automaton.states",
+            "declared twice",
+        ),
+        (
+            replace('initial_mode = "stick"', 'initial_mode = "stuck"'),
+            "automaton.initial_mode",
+            "unknown mode 'stuck'",
+        ),
+        (
+            replace("phi_b = 0.0, w_b = 0.0 }", "phi_b = 0.0 }"),
+            "automaton.initial_state",
+            "no initial value for state(s) 'w_b'",
+        ),
         (replace("w_b = 0.0 }", "w_b = nan }"), "automaton.initial_state.w_b", "finite"),
-        (replace('flow = { phi_r = "Omega", phi_b = "0", w_b = "0" }', "flow = {}"),
-         "automaton.modes.stick.flow", "no flow for state(s)"),
-        (replace('phi_b = "0", w_b = "0" }', 'phi_b = "0", w_b = "0", x = "1" }'),
-         "automaton.modes.stick.flow.x", "unknown state 'x'"),
-        (replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', 'w_b = "(k*(phi_r - phi_b) - Tcc)/J"'),
-         "automaton.modes.slip.flow.w_b", "unknown symbol 'Tcc'"),
-        (replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', 'w_b = "__import__(\'os\')"'),
-         "automaton.modes.slip.flow.w_b", "dunder"),
-        (replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', "w_b = true"),
-         "automaton.modes.slip.flow.w_b", "expected a string"),
-        (replace("[automaton.modes.slip]", "[automaton.modes.slip]\nflw = 1"),
-         "automaton.modes.slip.flw", "unknown key 'flw'"),
+        (
+            replace('flow = { phi_r = "Omega", phi_b = "0", w_b = "0" }', "flow = {}"),
+            "automaton.modes.stick.flow",
+            "no flow for state(s)",
+        ),
+        (
+            replace('phi_b = "0", w_b = "0" }', 'phi_b = "0", w_b = "0", x = "1" }'),
+            "automaton.modes.stick.flow.x",
+            "unknown state 'x'",
+        ),
+        (
+            replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', 'w_b = "(k*(phi_r - phi_b) - Tcc)/J"'),
+            "automaton.modes.slip.flow.w_b",
+            "unknown symbol 'Tcc'",
+        ),
+        (
+            replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', "w_b = \"__import__('os')\""),
+            "automaton.modes.slip.flow.w_b",
+            "dunder",
+        ),
+        (
+            replace('w_b = "(k*(phi_r - phi_b) - Tc)/J"', "w_b = true"),
+            "automaton.modes.slip.flow.w_b",
+            "expected a string",
+        ),
+        (
+            replace("[automaton.modes.slip]", "[automaton.modes.slip]\nflw = 1"),
+            "automaton.modes.slip.flw",
+            "unknown key 'flw'",
+        ),
         (replace('guard = "w_b"', 'guard = "w_b.real"'), "automaton.edges[1].guard", "attribute"),
-        (replace('guard = "w_b"', 'guard = "omega"'), "automaton.edges[1].guard",
-         "unknown symbol 'omega'"),
+        (
+            replace('guard = "w_b"', 'guard = "omega"'),
+            "automaton.edges[1].guard",
+            "unknown symbol 'omega'",
+        ),
         (replace('guard = "w_b"', 'guard = "0"'), "automaton.edges[1].guard", "constant"),
         (replace('guard = "w_b"\n', ""), "automaton.edges[1]", "missing required key 'guard'"),
-        (replace('direction = "falling"', 'direction = "down"'), "automaton.edges[1].direction",
-         "not one of rising, falling, either"),
-        (replace('target = "stick"', 'target = "stuck"'), "automaton.edges[1].target",
-         "unknown mode 'stuck'"),
-        (replace('reset = { w_b = "0" }', 'reset = { v = "0" }'), "automaton.edges[1].reset.v",
-         "unknown state 'v'"),
-        (replace('reset = { w_b = "0" }', 'reset = { w_b = "0" }\npriority = 1.5'),
-         "automaton.edges[1].priority", "expected an integer"),
-        (replace("[[automaton.edges]]", "[[automaton.edges]]\nwhen = 1"),
-         "automaton.edges[0].when", "unknown key 'when'"),
+        (
+            replace('direction = "falling"', 'direction = "down"'),
+            "automaton.edges[1].direction",
+            "not one of rising, falling, either",
+        ),
+        (
+            replace('target = "stick"', 'target = "stuck"'),
+            "automaton.edges[1].target",
+            "unknown mode 'stuck'",
+        ),
+        (
+            replace('reset = { w_b = "0" }', 'reset = { v = "0" }'),
+            "automaton.edges[1].reset.v",
+            "unknown state 'v'",
+        ),
+        (
+            replace('reset = { w_b = "0" }', 'reset = { w_b = "0" }\npriority = 1.5'),
+            "automaton.edges[1].priority",
+            "expected an integer",
+        ),
+        (
+            replace("[[automaton.edges]]", "[[automaton.edges]]\nwhen = 1"),
+            "automaton.edges[0].when",
+            "unknown key 'when'",
+        ),
         (BASE.split("[automaton]")[0], "", "missing required key 'automaton'"),
-        (replace("[automaton.modes.stick]", "[automaton.modes.__init__]"),
-         "automaton.modes", "invalid mode name"),
+        (
+            replace("[automaton.modes.stick]", "[automaton.modes.__init__]"),
+            "automaton.modes",
+            "invalid mode name",
+        ),
     ],
 )
 def test_errors_name_the_file_and_the_key(text, key, message):

@@ -231,7 +231,8 @@ def test_event_limit_in_total():
 # -- results ---------------------------------------------------------------------------------
 def test_run_is_deterministic_bit_for_bit():
     relay = HybridAutomaton(
-        ["x", "v"], [Mode("m", {"x": "v", "v": "-sign(x) - 0.01*v"})],
+        ["x", "v"],
+        [Mode("m", {"x": "v", "v": "-sign(x) - 0.01*v"})],
         initial_state={"x": 1.0, "v": 0.0},
     )
     first, second = simulate(relay, 10.0), simulate(relay, 10.0)

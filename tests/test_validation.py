@@ -5,7 +5,7 @@ import math
 import pytest
 import sympy as sp
 
-from hybridrill import Edge, HybridAutomaton, ModelError, Mode, SimulationOptions, simulate
+from hybridrill import Edge, HybridAutomaton, Mode, ModelError, SimulationOptions, simulate
 
 
 def automaton(**changes):
@@ -42,36 +42,69 @@ def test_valid_automaton():
         (dict(parameters={"k": "1"}), "parameters.k", "expected a number"),
         (dict(modes=[]), "modes", "at least one mode"),
         (dict(modes=[Mode("a", {"x": "v"})]), "modes.a.flow", "no flow for state(s) 'v'"),
-        (dict(modes=[Mode("a", {"x": "v", "v": "0", "y": "1"})]), "modes.a.flow.y",
-         "unknown state 'y'"),
-        (dict(modes=[Mode("a", {"x": "v", "v": "-kk*x"})]), "modes.a.flow.v",
-         "unknown symbol(s) 'kk'"),
-        (dict(modes=[Mode("a", {"x": "v", "v": sp.floor(sp.Symbol("x"))})]), "modes.a.flow.v",
-         "function 'floor' is not supported"),
-        (dict(modes=[Mode("a", {"x": "v", "v": sp.Function("f")(sp.Symbol("x"))})]),
-         "modes.a.flow.v", "undefined function 'f'"),
-        (dict(modes=[Mode("a", {"x": "v", "v": "0"}, invariant="y < 1")]), "modes.a.invariant",
-         "unknown symbol(s) 'y'"),
-        (dict(modes=[Mode("a", {"x": "v", "v": "0"}), Mode("a", {"x": "v", "v": "0"})]),
-         "modes.a", "declared twice"),
+        (
+            dict(modes=[Mode("a", {"x": "v", "v": "0", "y": "1"})]),
+            "modes.a.flow.y",
+            "unknown state 'y'",
+        ),
+        (
+            dict(modes=[Mode("a", {"x": "v", "v": "-kk*x"})]),
+            "modes.a.flow.v",
+            "unknown symbol(s) 'kk'",
+        ),
+        (
+            dict(modes=[Mode("a", {"x": "v", "v": sp.floor(sp.Symbol("x"))})]),
+            "modes.a.flow.v",
+            "function 'floor' is not supported",
+        ),
+        (
+            dict(modes=[Mode("a", {"x": "v", "v": sp.Function("f")(sp.Symbol("x"))})]),
+            "modes.a.flow.v",
+            "undefined function 'f'",
+        ),
+        (
+            dict(modes=[Mode("a", {"x": "v", "v": "0"}, invariant="y < 1")]),
+            "modes.a.invariant",
+            "unknown symbol(s) 'y'",
+        ),
+        (
+            dict(modes=[Mode("a", {"x": "v", "v": "0"}), Mode("a", {"x": "v", "v": "0"})]),
+            "modes.a",
+            "declared twice",
+        ),
         (dict(edges=[Edge("a", "c", "x", "rising")]), "edges[0].target", "unknown mode 'c'"),
         (dict(edges=[Edge("z", "a", "x", "rising")]), "edges[0].source", "unknown mode 'z'"),
         (dict(edges=[Edge("a", "b", "x", "upwards")]), "edges[0].direction", "not one of"),
         (dict(edges=[Edge("a", "b", "y", "rising")]), "edges[0].guard", "unknown symbol(s) 'y'"),
         (dict(edges=[Edge("a", "b", "3", "rising")]), "edges[0].guard", "constant 3"),
-        (dict(edges=[Edge("a", "b", "x", "rising", reset={"y": "0"})]), "edges[0].reset.y",
-         "unknown state 'y'"),
-        (dict(edges=[Edge("a", "b", "x", "rising", reset={"v": "q"})]), "edges[0].reset.v",
-         "unknown symbol(s) 'q'"),
-        (dict(edges=[Edge("a", "b", "x", "rising", priority=1.5)]), "edges[0].priority",
-         "integer priority"),
-        (dict(edges=[Edge("a", "b", "x", "rising"), Edge("a", "b", "x - 1", "falling")]),
-         "edges[1].name", "give them distinct names"),
+        (
+            dict(edges=[Edge("a", "b", "x", "rising", reset={"y": "0"})]),
+            "edges[0].reset.y",
+            "unknown state 'y'",
+        ),
+        (
+            dict(edges=[Edge("a", "b", "x", "rising", reset={"v": "q"})]),
+            "edges[0].reset.v",
+            "unknown symbol(s) 'q'",
+        ),
+        (
+            dict(edges=[Edge("a", "b", "x", "rising", priority=1.5)]),
+            "edges[0].priority",
+            "integer priority",
+        ),
+        (
+            dict(edges=[Edge("a", "b", "x", "rising"), Edge("a", "b", "x - 1", "falling")]),
+            "edges[1].name",
+            "give them distinct names",
+        ),
         (dict(initial_mode="c"), "initial_mode", "unknown mode 'c'"),
         (dict(initial_state={"x": 0.0}), "initial_state", "no initial value for state(s) 'v'"),
         (dict(initial_state={"x": 0.0, "v": math.inf}), "initial_state.v", "finite"),
-        (dict(initial_state={"x": 0.0, "v": 0.0, "w": 1.0}), "initial_state.w",
-         "unknown state 'w'"),
+        (
+            dict(initial_state={"x": 0.0, "v": 0.0, "w": 1.0}),
+            "initial_state.w",
+            "unknown state 'w'",
+        ),
     ],
 )
 def test_validation_errors(changes, key, message):

@@ -26,8 +26,8 @@ follow, and the run stops with a diagnosis.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Sequence
 
 from ..compile import CompiledMode, bind
 

@@ -27,8 +27,8 @@ before it (``sign(x - Abs(y))``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import sympy as sp
 from sympy.core.relational import Relational

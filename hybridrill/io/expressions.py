@@ -23,7 +23,7 @@ from __future__ import annotations
 import ast
 import math
 import re
-from typing import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import sympy as sp
 

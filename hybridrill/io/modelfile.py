@@ -40,8 +40,8 @@ from __future__ import annotations
 
 import os
 import tomllib
+from collections.abc import Mapping
 from dataclasses import fields
-from typing import Mapping
 
 import sympy as sp
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import csv
 import os
-from typing import Mapping
+from collections.abc import Mapping
 
 from ..result import Result
 
@@ -60,7 +60,11 @@ def write_csv(path: str | os.PathLike, result: Result, dt: float) -> int:
         label = result.automaton.mode_label
         for i, time in enumerate(times):
             writer.writerow(
-                [repr(float(time)), *(repr(float(v)) for v in states[:, i]), mode_text(label(modes[i]))]
+                [
+                    repr(float(time)),
+                    *(repr(float(v)) for v in states[:, i]),
+                    mode_text(label(modes[i])),
+                ]
             )
     os.replace(partial, target)
     return len(times)

@@ -9,7 +9,8 @@ then refuses every key that was not read, listing the ones that are expected. Ev
 from __future__ import annotations
 
 import math
-from typing import Any, Iterator, Sequence
+from collections.abc import Iterator, Sequence
+from typing import Any
 
 from ..errors import ModelFileError
 
@@ -127,7 +128,7 @@ class Table:
             raise self.error(f"expected an array of strings, got {describe_value(value)}", key)
         return value
 
-    def take_table(self, key: str, *, required: bool = False) -> "Table | None":
+    def take_table(self, key: str, *, required: bool = False) -> Table | None:
         """A sub-table."""
         value = self._get(key, required)
         if value is _MISSING:
@@ -136,7 +137,7 @@ class Table:
             raise self.error(f"expected a table, got {describe_value(value)}", key)
         return Table(value, (*self.path, key), self.file)
 
-    def take_tables(self, key: str, *, required: bool = False) -> list["Table"]:
+    def take_tables(self, key: str, *, required: bool = False) -> list[Table]:
         """An array of tables (``[[key]]``)."""
         value = self._get(key, required)
         if value is _MISSING:
