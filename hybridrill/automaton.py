@@ -34,7 +34,7 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -44,7 +44,15 @@ from .errors import ModelError
 from .io.expressions import is_valid_name
 from .symbolic import canonical_symbols, check_expression, t, to_condition, to_expr
 
-__all__ = ["Mode", "Edge", "HybridAutomaton", "DIRECTIONS", "check_states", "check_parameters"]
+__all__ = [
+    "Mode",
+    "Edge",
+    "Automaton",
+    "HybridAutomaton",
+    "DIRECTIONS",
+    "check_states",
+    "check_parameters",
+]
 
 DIRECTIONS: Mapping[str, int] = MappingProxyType({"rising": 1, "falling": -1, "either": 0})
 """Crossing directions of a guard, and the sign convention of :func:`scipy.integrate.solve_ivp`
@@ -53,6 +61,13 @@ events (``+1`` from negative to positive)."""
 
 def _frozen(mapping: Mapping[str, sp.Basic]) -> Mapping[str, sp.Basic]:
     return MappingProxyType(dict(mapping))
+
+
+def _expressions(values: object, path: Sequence[str]) -> Mapping[str, sp.Expr]:
+    """A read-only ``{name: sympy expression}`` from user input (see :func:`to_expr`)."""
+    if not isinstance(values, Mapping):
+        raise ModelError("expected a mapping {name: expression}", path)
+    return _frozen({str(k): to_expr(v, (*path, str(k))) for k, v in values.items()})
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,24 +84,28 @@ class Mode:
         A condition (e.g. ``"abs(w) < Dv"``) that holds while the mode is active. The simulator
         checks it when the mode is entered and left; a violation means the guards do not cover
         the mode's boundary.
+    outputs : mapping of str to expression, optional
+        Values of the automaton's outputs in this mode, overriding the automaton's defaults
+        (e.g. the friction torque of a bit, which differs between stick and slip).
     """
 
     name: str
     flow: Mapping[str, sp.Expr]
     invariant: sp.Basic | None = None
+    outputs: Mapping[str, sp.Expr] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not is_valid_name(self.name):
             raise ModelError(f"invalid mode name {self.name!r}; expected an identifier", ("modes",))
         if not isinstance(self.flow, Mapping):
             raise ModelError("expected a mapping {state: expression}", ("modes", self.name, "flow"))
-        flow = {
-            str(s): to_expr(e, ("modes", self.name, "flow", str(s))) for s, e in self.flow.items()
-        }
-        object.__setattr__(self, "flow", _frozen(flow))
+        object.__setattr__(self, "flow", _expressions(self.flow, ("modes", self.name, "flow")))
         if self.invariant is not None:
             path = ("modes", self.name, "invariant")
             object.__setattr__(self, "invariant", to_condition(self.invariant, path))
+        object.__setattr__(
+            self, "outputs", _expressions(self.outputs, ("modes", self.name, "outputs"))
+        )
 
     def __repr__(self) -> str:
         flow = ", ".join(f"{s}' = {e}" for s, e in self.flow.items())
@@ -115,6 +134,11 @@ class Edge:
         declared first).
     name : str, optional
         A label for the edge in the mode trace; by default ``"source->target"``.
+    condition : condition, optional
+        A condition that must also hold at the crossing (evaluated exactly, at the state before
+        the reset) for the edge to fire: the guard set is the crossing of ``g = 0`` restricted
+        to ``condition``. Two edges with the same guard and complementary conditions send the
+        state to one target or the other.
     """
 
     source: str
@@ -124,14 +148,15 @@ class Edge:
     reset: Mapping[str, sp.Expr] = field(default_factory=dict)
     priority: int = 0
     name: str | None = None
+    condition: sp.Basic | None = None
 
     def __post_init__(self) -> None:
         where = (f"edges[{self.label}]",)
         object.__setattr__(self, "guard", to_expr(self.guard, (*where, "guard")))
-        if not isinstance(self.reset, Mapping):
-            raise ModelError("expected a mapping {state: expression}", (*where, "reset"))
-        reset = {str(s): to_expr(e, (*where, "reset", str(s))) for s, e in self.reset.items()}
-        object.__setattr__(self, "reset", _frozen(reset))
+        object.__setattr__(self, "reset", _expressions(self.reset, (*where, "reset")))
+        if self.condition is not None:
+            condition = to_condition(self.condition, (*where, "condition"))
+            object.__setattr__(self, "condition", condition)
 
     @property
     def label(self) -> str:
@@ -146,10 +171,87 @@ class Edge:
     def __repr__(self) -> str:
         reset = ", ".join(f"{s} := {e}" for s, e in self.reset.items())
         reset = f", reset {reset}" if reset else ""
-        return f"Edge({self.label!r}: {self.guard} {self.direction}{reset})"
+        when = f" if {self.condition}" if self.condition is not None else ""
+        return f"Edge({self.label!r}: {self.guard} {self.direction}{when}{reset})"
+
+    def describe(self) -> list[str]:
+        """Readable lines: the crossing, the condition, the reset."""
+        line = (
+            f"edge {self.label}: {self.source} -> {self.target} when {sp.sstr(self.guard)} "
+            f"crosses 0 ({self.direction})"
+        )
+        if self.condition is not None:
+            line += f" and {sp.sstr(self.condition)}"
+        if self.priority:
+            line += f", priority {self.priority}"
+        return [line, *(f"  reset {s} := {sp.sstr(e)}" for s, e in self.reset.items())]
 
 
-class HybridAutomaton:
+class Automaton:
+    """The interface of an automaton, as the compiler and the simulator see it.
+
+    :class:`HybridAutomaton` stores its modes explicitly; a flattened port graph
+    (:class:`hybridrill.graph.FlatAutomaton`) builds the product modes it is asked for, lazily.
+    Modes are identified by hashable *keys*: a name here, a tuple of component modes there.
+
+    Attributes
+    ----------
+    name : str
+    states : tuple of str
+        The continuous states, in state-vector order.
+    parameters : mapping of str to float
+        The parameters and their default values, in parameter-vector order.
+    inputs : tuple of str
+        External signals the expressions may use; an automaton with inputs is *open* (a
+        subsystem) and must be connected before it can be simulated.
+    output_names : tuple of str
+        The algebraic outputs every mode defines.
+    symbols : mapping of str to sympy.Symbol
+        ``t``, the states, the parameters and the inputs.
+    initial_mode : hashable
+    initial_state : mapping of str to float
+    components : tuple of str
+        The names of the components whose modes make up a mode label.
+    """
+
+    name: str
+    states: tuple[str, ...]
+    parameters: Mapping[str, float]
+    inputs: tuple[str, ...] = ()
+    output_names: tuple[str, ...] = ()
+    symbols: Mapping[str, sp.Symbol]
+    initial_mode: Hashable
+    initial_state: Mapping[str, float]
+    components: tuple[str, ...] = ("main",)
+
+    @property
+    def state_symbols(self) -> tuple[sp.Symbol, ...]:
+        """The state symbols, in state-vector order."""
+        return tuple(self.symbols[s] for s in self.states)
+
+    @property
+    def parameter_symbols(self) -> tuple[sp.Symbol, ...]:
+        """The parameter symbols, in parameter-vector order."""
+        return tuple(self.symbols[p] for p in self.parameters)
+
+    def mode(self, key: Hashable) -> Mode:
+        """The mode ``key``, with a flow for every state and a value for every output."""
+        raise NotImplementedError
+
+    def edges_from(self, key: Hashable) -> tuple[Edge, ...]:
+        """The edges that leave mode ``key``, in declaration order."""
+        raise NotImplementedError
+
+    def mode_label(self, key: Hashable) -> dict[str, str]:
+        """The mode ``key`` as ``{component: mode name}``."""
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """A readable listing of the automaton."""
+        raise NotImplementedError
+
+
+class HybridAutomaton(Automaton):
     """An explicit hybrid automaton: states, parameters, modes, edges, initial condition.
 
     The automaton is validated on construction and immutable afterwards.
@@ -157,7 +259,8 @@ class HybridAutomaton:
     Parameters
     ----------
     states : sequence of str
-        The continuous states, in the order used for state vectors.
+        The continuous states, in the order used for state vectors (may be empty only for an
+        open automaton, i.e. a subsystem with inputs or outputs).
     modes : sequence of Mode, or mapping of name to Mode
         The modes. Every mode gives a flow for every state.
     edges : sequence of Edge, optional
@@ -170,18 +273,20 @@ class HybridAutomaton:
         The state at the start of a run; all states must be given (default: all zero).
     name : str, optional
         The automaton's name.
+    inputs : sequence of str, optional
+        External signals that flows, guards, resets and outputs may use (see :class:`Automaton`).
+    outputs : mapping of str to expression, optional
+        Algebraic outputs and their values in every mode; a mode may override them
+        (:attr:`Mode.outputs`), and an output without a default must be given by every mode.
 
     Raises
     ------
     ModelError
         Naming the mode, edge, state or symbol at fault, if anything does not validate: every
-        state needs a flow in every mode; expressions may use only ``t``, the states and the
-        parameters, and supported functions; edges must name existing modes; parameters and
-        initial values must be finite.
+        state needs a flow in every mode; expressions may use only ``t``, the states, the
+        parameters and the inputs, and supported functions; edges must name existing modes;
+        parameters and initial values must be finite.
     """
-
-    components: tuple[str, ...] = ("main",)
-    """The names of the components whose modes make up a mode label."""
 
     def __init__(
         self,
@@ -193,14 +298,25 @@ class HybridAutomaton:
         initial_mode: str | None = None,
         initial_state: Mapping[str, float] | None = None,
         name: str = "automaton",
+        inputs: Sequence[str] = (),
+        outputs: Mapping[str, object] | None = None,
     ):
         self.name = str(name)
-        self.states: tuple[str, ...] = check_states(states)
+        outputs = _expressions(outputs or {}, ("outputs",))
+        self.states: tuple[str, ...] = check_states(states, open_=bool(inputs or outputs))
         self.parameters: Mapping[str, float] = _frozen(
             check_parameters(parameters or {}, self.states)
         )
+        self.inputs: tuple[str, ...] = _check_names(
+            inputs, "input", (*self.states, *self.parameters)
+        )
+        taken = (*self.states, *self.parameters, *self.inputs)
+        self.output_names: tuple[str, ...] = _check_names(tuple(outputs), "output", taken)
         self.symbols: Mapping[str, sp.Symbol] = _frozen(
-            {"t": t, **{n: sp.Symbol(n) for n in (*self.states, *self.parameters)}}
+            {"t": t, **{n: sp.Symbol(n) for n in taken}}
+        )
+        self.outputs: Mapping[str, sp.Expr] = _frozen(
+            {n: self._checked(e, ("outputs", n)) for n, e in outputs.items()}
         )
         self.modes: Mapping[str, Mode] = _frozen(self._check_modes(modes))
         self.edges: tuple[Edge, ...] = tuple(self._check_edges(edges))
@@ -217,21 +333,11 @@ class HybridAutomaton:
         )
 
     # -- the interface used by the compiler and the simulator -------------------------------
-    @property
-    def state_symbols(self) -> tuple[sp.Symbol, ...]:
-        """The state symbols, in state-vector order."""
-        return tuple(self.symbols[s] for s in self.states)
-
-    @property
-    def parameter_symbols(self) -> tuple[sp.Symbol, ...]:
-        """The parameter symbols, in parameter-vector order."""
-        return tuple(self.symbols[p] for p in self.parameters)
-
     def mode(self, key: str) -> Mode:
         """The mode named ``key``."""
         try:
             return self.modes[key]
-        except KeyError:
+        except (KeyError, TypeError):
             raise ModelError(_unknown("mode", key, self.modes)) from None
 
     def edges_from(self, key: str) -> tuple[Edge, ...]:
@@ -244,11 +350,10 @@ class HybridAutomaton:
         return {"main": key}
 
     # -- validation --------------------------------------------------------------------------
-    def _known(self) -> tuple[str, ...]:
-        return tuple(self.symbols)
-
-    def _canonical(self, expr: sp.Basic) -> sp.Basic:
-        return canonical_symbols(expr, self.symbols)
+    def _checked(self, expr: sp.Basic, path: Sequence[str], condition: bool = False) -> sp.Basic:
+        expr = canonical_symbols(expr, self.symbols)
+        check_expression(expr, tuple(self.symbols), path, condition=condition)
+        return expr
 
     def _check_modes(self, modes) -> dict[str, Mode]:
         if isinstance(modes, Mapping):
@@ -276,18 +381,34 @@ class HybridAutomaton:
                 f"mode {mode.name!r} has no flow for state(s) {', '.join(map(repr, missing))}",
                 (*where, "flow"),
             )
-        flow = {}
-        for state, expr in mode.flow.items():
+        for state in mode.flow:
             if state not in self.states:
                 raise ModelError(_unknown("state", state, self.states), (*where, "flow", state))
-            expr = self._canonical(expr)
-            check_expression(expr, self._known(), (*where, "flow", state))
-            flow[state] = expr
+        for output in mode.outputs:
+            if output not in self.output_names:
+                raise ModelError(
+                    _unknown("output", output, self.output_names), (*where, "outputs", output)
+                )
+        undefined = [
+            o for o in self.output_names if o not in mode.outputs and o not in self.outputs
+        ]
+        if undefined:
+            raise ModelError(
+                f"mode {mode.name!r} gives no value for output(s) "
+                f"{', '.join(map(repr, undefined))}, which have no default",
+                (*where, "outputs"),
+            )
+        flow = {s: self._checked(mode.flow[s], (*where, "flow", s)) for s in self.states}
+        outputs = {
+            o: self._checked(mode.outputs[o], (*where, "outputs", o))
+            if o in mode.outputs
+            else self.outputs[o]
+            for o in self.output_names
+        }
         invariant = mode.invariant
         if invariant is not None:
-            invariant = self._canonical(invariant)
-            check_expression(invariant, self._known(), (*where, "invariant"), condition=True)
-        return Mode(mode.name, {s: flow[s] for s in self.states}, invariant)
+            invariant = self._checked(invariant, (*where, "invariant"), condition=True)
+        return Mode(mode.name, flow, invariant, outputs)
 
     def _check_edges(self, edges: Iterable[Edge]) -> list[Edge]:
         checked: list[Edge] = []
@@ -315,8 +436,7 @@ class HybridAutomaton:
                     (*where, "name"),
                 )
             labels.add(edge.label)
-            guard = self._canonical(edge.guard)
-            check_expression(guard, self._known(), (*where, "guard"))
+            guard = self._checked(edge.guard, (*where, "guard"))
             if not guard.free_symbols:
                 raise ModelError(
                     f"the guard of edge {edge.label!r} is the constant {guard}: "
@@ -329,12 +449,20 @@ class HybridAutomaton:
                     raise ModelError(
                         _unknown("state", state, self.states), (*where, "reset", state)
                     )
-                expr = self._canonical(expr)
-                check_expression(expr, self._known(), (*where, "reset", state))
-                reset[state] = expr
+                reset[state] = self._checked(expr, (*where, "reset", state))
+            condition = edge.condition
+            if condition is not None:
+                condition = self._checked(condition, (*where, "condition"), condition=True)
             checked.append(
                 Edge(
-                    edge.source, edge.target, guard, edge.direction, reset, edge.priority, edge.name
+                    edge.source,
+                    edge.target,
+                    guard,
+                    edge.direction,
+                    reset,
+                    edge.priority,
+                    edge.name,
+                    condition,
                 )
             )
         return checked
@@ -346,26 +474,25 @@ class HybridAutomaton:
             f"modes={list(self.modes)}, edges={[e.label for e in self.edges]})"
         )
 
-    def describe(self) -> str:
+    def describe(self, indent: str = "  ") -> str:
         """A readable listing of states, parameters, modes (flows, invariants) and edges."""
-        lines = [f"automaton {self.name}", f"  states: {', '.join(self.states)}"]
+        lines = [f"automaton {self.name}", f"{indent}states: {', '.join(self.states) or '-'}"]
         if self.parameters:
             params = ", ".join(f"{k} = {v:g}" for k, v in self.parameters.items())
-            lines.append(f"  parameters: {params}")
-        init = ", ".join(f"{k} = {v:g}" for k, v in self.initial_state.items())
-        lines.append(f"  initial: mode {self.initial_mode}; {init}")
+            lines.append(f"{indent}parameters: {params}")
+        if self.inputs:
+            lines.append(f"{indent}inputs: {', '.join(self.inputs)}")
+        if self.states:
+            init = ", ".join(f"{k} = {v:g}" for k, v in self.initial_state.items())
+            lines.append(f"{indent}initial: mode {self.initial_mode}; {init}")
         for mode in self.modes.values():
-            lines.append(f"  mode {mode.name}")
-            lines.extend(f"    d{s}/dt = {sp.sstr(e)}" for s, e in mode.flow.items())
+            lines.append(f"{indent}mode {mode.name}")
+            lines.extend(f"{indent * 2}d{s}/dt = {sp.sstr(e)}" for s, e in mode.flow.items())
+            lines.extend(f"{indent * 2}{o} = {sp.sstr(e)}" for o, e in mode.outputs.items())
             if mode.invariant is not None:
-                lines.append(f"    invariant: {sp.sstr(mode.invariant)}")
+                lines.append(f"{indent * 2}invariant: {sp.sstr(mode.invariant)}")
         for edge in self.edges:
-            lines.append(
-                f"  edge {edge.label}: {edge.source} -> {edge.target} when "
-                f"{sp.sstr(edge.guard)} crosses 0 ({edge.direction})"
-                + (f", priority {edge.priority}" if edge.priority else "")
-            )
-            lines.extend(f"    reset {s} := {sp.sstr(e)}" for s, e in edge.reset.items())
+            lines.extend(indent + line for line in edge.describe())
         return "\n".join(lines)
 
 
@@ -373,11 +500,12 @@ def _unknown(kind: str, name: object, known: Iterable[str]) -> str:
     return f"unknown {kind} {name!r}; expected one of: {', '.join(known)}"
 
 
-def check_states(states: Sequence[str]) -> tuple[str, ...]:
-    """Validate a list of state names: non-empty, unique identifiers other than ``t``."""
+def check_states(states: Sequence[str], open_: bool = False) -> tuple[str, ...]:
+    """Validate a list of state names: unique identifiers other than ``t``; non-empty unless
+    the automaton is open (``open_``: it has inputs or outputs)."""
     if isinstance(states, str) or not isinstance(states, Sequence):
         raise ModelError("expected a list of state names", ("states",))
-    if not states:
+    if not states and not open_:
         raise ModelError("an automaton needs at least one state", ("states",))
     seen: set[str] = set()
     for name in states:
@@ -389,6 +517,19 @@ def check_states(states: Sequence[str]) -> tuple[str, ...]:
             raise ModelError(f"state {name!r} is declared twice", ("states",))
         seen.add(name)
     return tuple(states)
+
+
+def _check_names(names: Sequence[str], kind: str, taken: Sequence[str]) -> tuple[str, ...]:
+    if isinstance(names, str) or not isinstance(names, Sequence):
+        raise ModelError(f"expected a list of {kind} names", (f"{kind}s",))
+    seen: set[str] = set()
+    for name in names:
+        if not is_valid_name(name):
+            raise ModelError(f"invalid {kind} name {name!r}; expected an identifier", (f"{kind}s",))
+        if name in taken or name in seen:
+            raise ModelError(f"{kind} {name!r} clashes with another name", (f"{kind}s", name))
+        seen.add(name)
+    return tuple(names)
 
 
 def _finite(value: object, path: Sequence[str]) -> float:

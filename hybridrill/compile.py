@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from .automaton import Edge, HybridAutomaton
+from .automaton import Automaton, Edge
 from .codegen import Argument, generate
 from .guards.surfaces import freeze
 from .symbolic import t as TIME
@@ -84,6 +84,8 @@ class CompiledGuard:
         ``+1`` rising, ``-1`` falling, ``0`` either.
     reset : callable or None
         ``reset(t, x, p)``: the state after the reset; ``None`` when the reset is empty.
+    condition : callable or None
+        ``condition(t, x, p) -> bool``: the edge's condition; ``None`` when it has none.
     """
 
     edge: Edge
@@ -91,6 +93,11 @@ class CompiledGuard:
     value: Numeric
     direction: int
     reset: Numeric | None
+    condition: Numeric | None
+
+    def enabled(self, t: float, x, p) -> bool:
+        """Whether the edge's condition holds (always, without one)."""
+        return self.condition is None or bool(self.condition(t, x, p))
 
     @property
     def priority(self) -> int:
@@ -112,6 +119,8 @@ class CompiledMode:
         ``flow(t, x, p, s) -> list``: the time derivative of the state.
     guards : list of CompiledGuard
         One per edge leaving the mode, in declaration order.
+    outputs : callable
+        ``outputs(t, x, p) -> list``: the automaton's outputs in this mode.
     surfaces : list of Surface
         The discontinuity surfaces of the flow and guards, inner first.
     surface_values : list of callable
@@ -121,7 +130,7 @@ class CompiledMode:
         constant during a run and needs no event).
     """
 
-    def __init__(self, automaton: HybridAutomaton, key: Hashable):
+    def __init__(self, automaton: Automaton, key: Hashable):
         self.key = key
         mode = automaton.mode(key)
         edges = automaton.edges_from(key)
@@ -140,10 +149,18 @@ class CompiledMode:
         self.dynamic: list[bool] = [bool(s.expr.free_symbols & varying) for s in self.surfaces]
         self.guards: list[CompiledGuard] = [
             CompiledGuard(
-                edge, i, self._kernel(g, f"guard{i}"), edge.sign, self._reset(automaton, edge)
+                edge,
+                i,
+                self._kernel(g, f"guard{i}"),
+                edge.sign,
+                self._reset(automaton, edge),
+                self._condition(edge, i),
             )
             for i, (edge, g) in enumerate(zip(edges, self._guards_frozen))
         ]
+        self.outputs: Numeric = self._kernel(
+            [mode.outputs[o] for o in automaton.output_names], "outputs", branches=False
+        )
         # guard values as written (no frozen branch), with their magnitudes: used at entry
         raw = [e.guard for e in edges]
         self.guard_check: Numeric = self._kernel(
@@ -173,7 +190,12 @@ class CompiledMode:
     def _kernel(self, exprs, name: str, branches: bool = True) -> Numeric:
         return generate(self._arguments(branches), exprs, name)
 
-    def _reset(self, automaton: HybridAutomaton, edge: Edge) -> Numeric | None:
+    def _condition(self, edge: Edge, index: int) -> Numeric | None:
+        if edge.condition is None:
+            return None
+        return self._kernel(edge.condition, f"condition{index}", branches=False)
+
+    def _reset(self, automaton: Automaton, edge: Edge) -> Numeric | None:
         if not edge.reset:
             return None
         new = [edge.reset.get(s, automaton.symbols[s]) for s in automaton.states]
@@ -216,12 +238,12 @@ class CompiledAutomaton:
 
     Attributes
     ----------
-    automaton : HybridAutomaton
+    automaton : Automaton
     compile_seconds : float
         Total wall time spent compiling modes so far.
     """
 
-    def __init__(self, automaton: HybridAutomaton):
+    def __init__(self, automaton: Automaton):
         self.automaton = automaton
         self.compile_seconds = 0.0
         self._modes: dict[Hashable, CompiledMode] = {}
@@ -241,15 +263,15 @@ class CompiledAutomaton:
         return tuple(self._modes)
 
 
-_CACHE: weakref.WeakKeyDictionary[HybridAutomaton, CompiledAutomaton] = weakref.WeakKeyDictionary()
+_CACHE: weakref.WeakKeyDictionary[Automaton, CompiledAutomaton] = weakref.WeakKeyDictionary()
 
 
-def compile_automaton(automaton: HybridAutomaton) -> CompiledAutomaton:
+def compile_automaton(automaton: Automaton) -> CompiledAutomaton:
     """Return the compiled form of ``automaton``, building it on the first call.
 
     Parameters
     ----------
-    automaton : HybridAutomaton
+    automaton : Automaton
 
     Returns
     -------

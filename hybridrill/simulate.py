@@ -33,7 +33,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .automaton import HybridAutomaton
+from .automaton import Automaton
 from .compile import CompiledMode, bind, compile_automaton
 from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
 from .guards.events import (
@@ -125,7 +125,7 @@ class SimulationOptions:
 
 
 def simulate(
-    automaton: HybridAutomaton,
+    automaton: Automaton,
     t_end: float,
     *,
     t_start: float = 0.0,
@@ -139,7 +139,7 @@ def simulate(
 
     Parameters
     ----------
-    automaton : HybridAutomaton
+    automaton : Automaton
         The automaton; it is compiled on first use and the compiled form is cached.
     t_end : float
         End time.
@@ -242,6 +242,13 @@ class _Run:
     """The state of one simulation while it runs."""
 
     def __init__(self, automaton, t_start, t_end, parameters, initial_state, initial_mode, options):
+        if automaton.inputs:
+            raise ModelError(
+                f"automaton {automaton.name!r} has inputs ({', '.join(automaton.inputs)}) that "
+                "nothing drives; connect it in a port graph before simulating it"
+            )
+        if not automaton.states:
+            raise ModelError(f"automaton {automaton.name!r} has no states to integrate")
         self.automaton = automaton
         self.compiled = compile_automaton(automaton)
         self.options = options
@@ -351,6 +358,7 @@ class _Run:
                 g
                 for g, value, size in zip(cm.guards, checks[:n], checks[n:])
                 if fires_at_entry(value, tolerance(tol, size), g.direction)
+                and g.enabled(t, x, self.p)
             ]
             if not fired:
                 self.check_invariant(cm, t, x, "entered", mode)
@@ -535,16 +543,18 @@ class _Run:
             if outcome.finished:
                 break
             happened = self.crossings(outcome, events)
-            edges = [cm.guards[e.index] for e in happened if e.kind == "edge"]
+            edges = [
+                cm.guards[e.index]
+                for e in happened
+                if e.kind == "edge" and cm.guards[e.index].enabled(t, x, self.p)
+            ]
             self.check_invariant(cm, t, x, "left", mode)
             if edges:
                 mode, x = self.take(_best(edges), t, x, mode)
                 mode, x, cm = self.enter(mode, t, x)
             else:
-                crossed_surfaces = [e for e in happened if e.kind == "surface"]
-                self.counters.n_crossings += len(crossed_surfaces)
-                what = ", ".join(cm.surfaces[e.index].origin for e in crossed_surfaces)
-                self.count_event(t, f"surface {what}" if what else "band", mode, x)
+                self.counters.n_crossings += sum(e.kind == "surface" for e in happened)
+                self.count_event(t, _restart(cm, happened), mode, x)
         self.check_invariant(cm, t, x, "ended in", mode)
         return self.result("completed", "", t, x, mode)
 
@@ -552,6 +562,17 @@ class _Run:
 def _along(function, dense):
     """``function(t, x(t))`` along a segment's dense output ``x``."""
     return lambda t: function(t, dense(t))
+
+
+def _restart(cm: CompiledMode, happened: list[SegmentEvent]) -> str:
+    """What made a segment restart in the same mode, for diagnoses."""
+    names = []
+    for event in happened:
+        if event.kind == "surface":
+            names.append(f"surface {cm.surfaces[event.index].origin}")
+        elif event.kind == "edge":
+            names.append(f"{cm.guards[event.index].edge.label} (condition false)")
+    return ", ".join(names) or "a surface left tangentially"
 
 
 def _best(guards):
