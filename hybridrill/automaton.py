@@ -77,7 +77,7 @@ class Mode:
     Parameters
     ----------
     name : str
-        The mode's name (an identifier).
+        The mode's name (no white space; model files ask for an identifier).
     flow : mapping of str to expression
         The time derivative of every state in this mode.
     invariant : condition, optional
@@ -95,8 +95,10 @@ class Mode:
     outputs: Mapping[str, sp.Expr] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not is_valid_name(self.name):
-            raise ModelError(f"invalid mode name {self.name!r}; expected an identifier", ("modes",))
+        if not isinstance(self.name, str) or not self.name or any(c.isspace() for c in self.name):
+            raise ModelError(
+                f"invalid mode name {self.name!r}; expected a name without spaces", ("modes",)
+            )
         if not isinstance(self.flow, Mapping):
             raise ModelError("expected a mapping {state: expression}", ("modes", self.name, "flow"))
         object.__setattr__(self, "flow", _expressions(self.flow, ("modes", self.name, "flow")))
@@ -275,9 +277,10 @@ class HybridAutomaton(Automaton):
         The automaton's name.
     inputs : sequence of str, optional
         External signals that flows, guards, resets and outputs may use (see :class:`Automaton`).
-    outputs : mapping of str to expression, optional
+    outputs : mapping of str to expression or None, optional
         Algebraic outputs and their values in every mode; a mode may override them
-        (:attr:`Mode.outputs`), and an output without a default must be given by every mode.
+        (:attr:`Mode.outputs`). An output declared with ``None`` has no default: every mode
+        must give it.
 
     Raises
     ------
@@ -302,7 +305,9 @@ class HybridAutomaton(Automaton):
         outputs: Mapping[str, object] | None = None,
     ):
         self.name = str(name)
-        outputs = _expressions(outputs or {}, ("outputs",))
+        outputs = dict(outputs or {})
+        declared = tuple(outputs)
+        outputs = _expressions({k: v for k, v in outputs.items() if v is not None}, ("outputs",))
         self.states: tuple[str, ...] = check_states(states, open_=bool(inputs or outputs))
         self.parameters: Mapping[str, float] = _frozen(
             check_parameters(parameters or {}, self.states)
@@ -311,7 +316,7 @@ class HybridAutomaton(Automaton):
             inputs, "input", (*self.states, *self.parameters)
         )
         taken = (*self.states, *self.parameters, *self.inputs)
-        self.output_names: tuple[str, ...] = _check_names(tuple(outputs), "output", taken)
+        self.output_names: tuple[str, ...] = _check_names(declared, "output", taken)
         self.symbols: Mapping[str, sp.Symbol] = _frozen(
             {"t": t, **{n: sp.Symbol(n) for n in taken}}
         )
@@ -474,9 +479,10 @@ class HybridAutomaton(Automaton):
             f"modes={list(self.modes)}, edges={[e.label for e in self.edges]})"
         )
 
-    def describe(self, indent: str = "  ") -> str:
+    def describe(self, indent: str = "  ", title: str | None = None) -> str:
         """A readable listing of states, parameters, modes (flows, invariants) and edges."""
-        lines = [f"automaton {self.name}", f"{indent}states: {', '.join(self.states) or '-'}"]
+        title = f"automaton {self.name}" if title is None else title
+        lines = [title, f"{indent}states: {', '.join(self.states) or '-'}"]
         if self.parameters:
             params = ", ".join(f"{k} = {v:g}" for k, v in self.parameters.items())
             lines.append(f"{indent}parameters: {params}")

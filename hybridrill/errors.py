@@ -23,6 +23,7 @@ __all__ = [
     "ModelError",
     "ExpressionError",
     "ModelFileError",
+    "PortGraphError",
     "SimulationStopped",
     "ZenoError",
     "ChatteringError",
@@ -74,6 +75,11 @@ class ExpressionError(ModelError):
 
 class ModelFileError(ModelError):
     """A model file cannot be read or does not follow the schema."""
+
+
+class PortGraphError(ModelError):
+    """A port graph is ill-formed: an unknown component or port, an input driven twice or not at
+    all, a kind mismatch, an algebraic loop."""
 
 
 class SimulationStopped(HybridrillError):

@@ -423,18 +423,27 @@ class _Run:
                 max_step=opts.max_step,
             )
 
+        failures: list[tuple[float, Exception]] = []
         try:
             sol = solve(bind(cm.flow, p, sigma))
         except (ArithmeticError, ValueError) as exc:
-            self.recover(solve, cm, mode, sigma, t0, x0, exc)
+            sol = self.guarded(solve, cm, sigma, failures, exc, t0, x0, mode)
         if sol.status == -1:
             self.keep(sol.t, sol.y, sol, mode, sol.nfev)
+            t, x = float(sol.t[-1]), sol.y[:, -1]
+            reason = sol.message
+            if failures:
+                when, error = failures[0]
+                reason = (
+                    f"the flow could not be evaluated from t = {when:.12g} on "
+                    f"({type(error).__name__}: {error})"
+                )
             raise self.stop(
                 SolverError,
                 f"the integrator ({opts.method}) failed in mode {self.describe(mode)!r} at "
-                f"t = {sol.t[-1]:.12g}: {sol.message}",
-                float(sol.t[-1]),
-                sol.y[:, -1],
+                f"t = {t:.12g}: {reason}; the run is kept up to there",
+                t,
+                x,
                 mode,
             )
         return self.outcome(sol, events, mode), events
@@ -472,44 +481,40 @@ class _Run:
             values = np.array([event.function(t, x) for t, x in columns])
             rates = np.array([event.rate(t, x) for t, x in columns])
             along = _along(event.function, sol.sol)
-            when = hidden_crossing(sol.t, values, rates, along, event.direction)
+            when = hidden_crossing(sol.t, values, rates, along, event.direction, event.delta)
             if when is not None and (found is None or when < found[0]):
                 found = (when, k)
         return found
 
-    def recover(self, solve, cm: CompiledMode, mode, sigma, t0: float, x0, exc: Exception):
-        """A flow raised (``log`` of a negative number, say): keep what can be kept, and stop.
+    def guarded(self, solve, cm: CompiledMode, sigma, failures, exc, t0, x0, mode):
+        """Integrate the segment again with a flow that returns NaN where it raises.
 
-        The segment is integrated again with a flow that returns NaN where it raised, so that
-        the integrator stops at its last good step and that part of the segment is kept.
+        A flow raises when a trial step reaches states where it is not defined (``exp``
+        overflowing far past a guard, ``log`` of a negative number). With NaN instead, the
+        integrator rejects such steps and shrinks them, as it does for any failed step: the
+        segment then ends at its event as usual, or, if the flow really cannot go on, the
+        integrator fails at its last good step and the run is kept up to there.
         """
-        failures: list[tuple[float, Exception]] = []
         p, flow = self.p, cm.flow
 
-        def guarded(t, y):
+        def flow_or_nan(t, y):
             try:
                 return flow(t, y, p, sigma)
             except (ArithmeticError, ValueError) as error:
                 failures.append((t, error))
                 return [math.nan] * len(y)
 
-        t, x = t0, x0
         try:
-            sol = solve(guarded)
-        except (ArithmeticError, ValueError):  # an event function raised too
-            sol = None
-        if sol is not None and len(sol.t) > 1:
-            self.keep(sol.t, sol.y, sol, mode, sol.nfev)
-            t, x = float(sol.t[-1]), sol.y[:, -1]
-        when, error = failures[0] if failures else (t0, exc)
-        raise self.stop(
-            SolverError,
-            f"evaluating the flow of mode {self.describe(mode)!r} failed at t = {when:.12g}: "
-            f"{type(error).__name__}: {error}; the run is kept up to t = {t:.12g}",
-            t,
-            x,
-            mode,
-        ) from None
+            return solve(flow_or_nan)
+        except (ArithmeticError, ValueError) as again:  # an event function raised
+            raise self.stop(
+                SolverError,
+                f"evaluating mode {self.describe(mode)!r} failed in the segment that starts at "
+                f"t = {t0:.12g}: {type(again).__name__}: {again} (first: {exc})",
+                t0,
+                x0,
+                mode,
+            ) from None
 
     def keep(self, t: np.ndarray, y: np.ndarray, sol, mode, nfev: int) -> None:
         """Count a segment's work and keep its steps (and dense output if wanted)."""

@@ -11,7 +11,7 @@ hidden double crossings:
 2. Where ``g0`` and ``g1`` have the same sign and the model has an extremum inside the step
    on the side of zero (a minimum for positive ``g``), the true guard is evaluated on the
    segment's dense output at that extremum.
-3. If it has the opposite sign there, the step holds two crossings; they are located by
+3. If it is beyond zero there (by more than the guard's tolerance), the step holds two crossings; they are located by
    :func:`scipy.optimize.brentq` on the dense output, and the first in the guard's direction is
    returned.
 
@@ -59,6 +59,7 @@ def hidden_crossing(
     rates: np.ndarray,
     function: Callable[[float], float],
     direction: int,
+    delta: float = 0.0,
 ) -> float | None:
     """The first hidden crossing of a guard in a segment, or ``None``.
 
@@ -72,6 +73,9 @@ def hidden_crossing(
         The guard along the segment's dense output, ``g(t)``.
     direction : int
         ``+1`` rising, ``-1`` falling, ``0`` either.
+    delta : float
+        The guard's zero tolerance: a dip that does not go further than ``delta`` past zero is
+        noise on the surface, not a crossing.
 
     Returns
     -------
@@ -94,8 +98,8 @@ def hidden_crossing(
         start, end = times[step], times[step + 1]
         middle = start + s * (end - start)
         low = function(middle)
-        if low * g0[step] >= 0:
-            continue  # the model dipped, the guard did not
+        if low * g0[step] >= 0 or abs(low) <= delta:
+            continue  # the model dipped, the guard did not (or only within its tolerance)
         first = brentq(function, start, middle, xtol=4 * _EPS, rtol=4 * _EPS)
         second = brentq(function, middle, end, xtol=4 * _EPS, rtol=4 * _EPS)
         into = 1 if g0[step] < 0 else -1  # the first crossing's direction

@@ -50,7 +50,7 @@ from ..errors import ModelError, ModelFileError
 from ..model import Model
 from ..simulate import SimulationOptions
 from ..symbolic import t as TIME
-from .expressions import parse_condition, parse_expression
+from .expressions import is_valid_name, parse_condition, parse_expression
 from .schema import Table
 
 __all__ = ["load_model", "loads_model"]
@@ -168,6 +168,8 @@ def _build_automaton(section: Table, parameters: Mapping[str, float], name: str)
     modes_table = section.take_table("modes", required=True)
     modes = []
     for mode_name in modes_table.keys():
+        if not is_valid_name(mode_name):
+            raise modes_table.error(f"invalid mode name {mode_name!r}; expected an identifier")
         mode_table = modes_table.take_table(mode_name)
         flow_table = mode_table.take_table("flow", required=True)
         flow = _expressions(flow_table, symbols)

@@ -1,0 +1,58 @@
+"""The drillstring component library.
+
+Each function returns a :class:`~hybridrill.ports.Subsystem` with the paper's defaults; a
+:class:`~hybridrill.graph.PortGraph` sets parameters and wires the ports. :data:`TYPES` maps the
+``type`` of a model file's ``[components.NAME]`` table to these functions.
+
+=================  ==========================  =============================================
+type               function                    equations (Navarro-López & Suárez 2004)
+=================  ==========================  =============================================
+``rotary_table``   :func:`rotary_table`        (1a), (2a)
+``inertia``        :func:`inertia`             a lumped inertia of a multi-section string
+``pipe``           :func:`pipe`                the spring-damper of (1)
+``bit``            :func:`bit`                 (1b), (2b), (3), (4) or (7), (8)
+``pid``            :func:`pid`                 (5), (6)
+``constant_wob``   :func:`constant_wob`        constant ``Wob``
+``harmonic_wob``   :func:`harmonic_wob`        (9)
+``wob_feedback``   :func:`wob_feedback`        (10)
+``shock_sub``      :func:`shock_sub`           (11), (12)
+=================  ==========================  =============================================
+"""
+
+from collections.abc import Callable, Mapping
+
+from ..ports import Subsystem
+from .bit import bit
+from .coupling import pipe, shock_sub
+from .inertia import inertia, rotary_table
+from .pid import pid
+from .string import drillstring
+from .wob import constant_wob, harmonic_wob, wob_feedback
+
+TYPES: Mapping[str, Callable[..., Subsystem]] = {
+    "rotary_table": rotary_table,
+    "inertia": inertia,
+    "pipe": pipe,
+    "bit": bit,
+    "pid": pid,
+    "constant_wob": constant_wob,
+    "harmonic_wob": harmonic_wob,
+    "wob_feedback": wob_feedback,
+    "shock_sub": shock_sub,
+}
+"""Component types by name; options (``law`` of ``bit``, ``anti_windup`` of ``pid``) are the
+functions' keyword arguments."""
+
+__all__ = [
+    "TYPES",
+    "rotary_table",
+    "inertia",
+    "pipe",
+    "bit",
+    "pid",
+    "constant_wob",
+    "harmonic_wob",
+    "wob_feedback",
+    "shock_sub",
+    "drillstring",
+]

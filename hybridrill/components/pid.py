@@ -1,0 +1,59 @@
+"""The saturated PID top-drive speed controller of eqs. (5)-(6)."""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..automaton import HybridAutomaton, Mode
+from ..modes.saturation import saturation
+from ..ports import Subsystem, inputs, outputs
+from ..symbolic import t
+
+__all__ = ["pid"]
+
+
+def pid(anti_windup: bool = False) -> Subsystem:
+    """``u = sat(Kp*(Omega*t - angle) + Kd*(Omega - speed) + Ki*y)``, ``y' = Omega*t - angle``.
+
+    The saturation ``|u| <= umax`` is the mode family ``linear`` / ``high`` / ``low``
+    (:func:`hybridrill.modes.saturation.saturation`), so its corners are guard surfaces.
+
+    Parameters
+    ----------
+    anti_windup : bool
+        If true, the integrator stops while the output is saturated (conditional integration).
+        The paper has none (the default).
+
+    Notes
+    -----
+    Ports: inputs ``angle``, ``speed`` (of the rotary table); outputs ``torque`` (``u``) and
+    ``raw`` (the unsaturated ``u``). State ``y``. Defaults: Section II-B (``Omega = 16``,
+    ``Kp = 3``, ``Kd = 10``, ``Ki = 4``, ``umax = 20``).
+    """
+    y, angle, speed = sp.symbols("y angle speed")
+    Omega, Kp, Kd, Ki, umax = sp.symbols("Omega Kp Kd Ki umax")
+    error = Omega * t - angle
+    raw = Kp * error + Kd * (Omega - speed) + Ki * y
+    family = saturation(raw, -umax, umax)
+    modes = [
+        Mode(
+            name,
+            {"y": 0 if anti_windup and name != "linear" else error},
+            family.invariants[name],
+            {"torque": value},
+        )
+        for name, value in family.values.items()
+    ]
+    automaton = HybridAutomaton(
+        ["y"],
+        modes,
+        family.edges,
+        parameters={"Omega": 16.0, "Kp": 3.0, "Kd": 10.0, "Ki": 4.0, "umax": 20.0},
+        initial_mode=family.initial,
+        inputs=["angle", "speed"],
+        outputs={"torque": None, "raw": raw},
+        name="pid",
+    )
+    ports = [*inputs(angle="angle", speed="speed"), *outputs(torque="torque", raw="torque")]
+    kind = "with anti-windup" if anti_windup else "without anti-windup"
+    return Subsystem(automaton, ports, type_name="pid", description=f"saturated PID, {kind}")
