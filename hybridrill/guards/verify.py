@@ -11,9 +11,9 @@ hidden double crossings:
 2. Where ``g0`` and ``g1`` have the same sign and the model has an extremum inside the step
    on the side of zero (a minimum for positive ``g``), the true guard is evaluated on the
    segment's dense output at that extremum.
-3. If it is beyond zero there (by more than the guard's tolerance), the step holds two crossings; they are located by
-   :func:`scipy.optimize.brentq` on the dense output, and the first in the guard's direction is
-   returned.
+3. If it is beyond zero there (by more than the guard's tolerance), the step holds two
+   crossings; they are located by :func:`scipy.optimize.brentq` on the dense output, and the
+   first in the guard's direction is returned.
 
 The cost is two compiled-function calls per step and guard, and one dense-output evaluation per
 suspected dip.

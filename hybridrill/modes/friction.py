@@ -57,9 +57,9 @@ class SlipLaw:
 
 @dataclass(frozen=True)
 class Stribeck(SlipLaw):
-    """Eq. (4): ``Tf = Rb*Wob*mu(w)*sign(w)``, ``mu(w) = mu_cb + (mu_sb - mu_cb)*exp(-gamma_b*|w|)``,
-    ``Ts = Rb*Wob*mu_sb``. The defaults are the paper's Section II-B data (``Tsb = 8*Wob``,
-    ``Tcb = 5*Wob``)."""
+    """Eq. (4): ``Tf = Rb*Wob*mu(w)*sign(w)`` with
+    ``mu(w) = mu_cb + (mu_sb - mu_cb)*exp(-gamma_b*|w|)``, and ``Ts = Rb*Wob*mu_sb``. The
+    defaults are the paper's Section II-B data (``Tsb = 8*Wob``, ``Tcb = 5*Wob``)."""
 
     name: str = "stribeck"
     parameters: Mapping[str, float] = field(
