@@ -3,7 +3,7 @@
 ::
 
     hybridrill run MODEL.toml [--set NAME=VALUE]... [--t-end T] [--rtol R] [--atol A]
-                              [--method M] [--json] [--csv FILE --dt DT]
+                              [--method M] [--json] [--csv FILE --dt DT] [--window T0:T1]
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
 
@@ -20,10 +20,12 @@ import math
 import sys
 from collections.abc import Sequence
 
+from .analysis import model_metrics
 from .errors import ModelError, SimulationStopped
 from .io.modelfile import load_model
-from .io.results import mode_text, run_document, write_csv
+from .io.results import run_document, write_csv
 from .simulate import METHODS
+from .trace import mode_text
 
 __all__ = ["main", "build_parser"]
 
@@ -56,6 +58,17 @@ def _positive(text: str) -> float:
     return value
 
 
+def _window(text: str) -> tuple[float, float]:
+    start, sep, end = text.partition(":")
+    try:
+        window = (float(start), float(end))
+    except ValueError:
+        window = (math.nan, math.nan)
+    if not sep or not all(map(math.isfinite, window)) or not window[1] > window[0]:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected T0:T1 with T0 < T1")
+    return window
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hybridrill`` command."""
     parser = _Parser(prog="hybridrill", description="Hybrid-automaton drillstring models.")
@@ -77,8 +90,16 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--atol", type=_positive, help="absolute tolerance")
     run.add_argument("--method", choices=METHODS, help="integration method")
     run.add_argument("--json", action="store_true", help="print the result as JSON")
-    run.add_argument("--csv", metavar="FILE", help="write the run sampled every --dt")
+    run.add_argument(
+        "--csv", metavar="FILE", help="write the outputs (or the states) sampled every --dt"
+    )
     run.add_argument("--dt", type=_positive, help="sampling interval of --csv")
+    run.add_argument(
+        "--window",
+        type=_window,
+        metavar="T0:T1",
+        help="time window of the drillstring metrics (default: the second half of the run)",
+    )
     run.set_defaults(handler=_run)
 
     check = commands.add_parser("check", help="validate a model file")
@@ -130,18 +151,19 @@ def _run(args) -> int:
         )
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
+    metrics = model_metrics(model, result, args.window)
     if args.csv:
-        write_csv(args.csv, result, args.dt)
+        write_csv(args.csv, result, args.dt, list(model.outputs) or None, model.outputs)
     if args.json:
-        print(json.dumps(run_document(model.name, result), allow_nan=False))
+        print(json.dumps(run_document(model.name, result, metrics), allow_nan=False))
     else:
-        _print_summary(model.name, result)
+        _print_summary(model.name, result, metrics)
     if code == EXIT_STOPPED:
         print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
     return code
 
 
-def _print_summary(name: str, result) -> None:
+def _print_summary(name: str, result, metrics: dict) -> None:
     c, timing = result.counters, result.timing
     print(f"model {name}: {result.status} at t = {result.t_final:.12g}")
     print(
@@ -154,21 +176,27 @@ def _print_summary(name: str, result) -> None:
     final = ", ".join(f"{k} = {v:.12g}" for k, v in result.final_state.items())
     mode = mode_text(result.automaton.mode_label(result.final_mode))
     print(f"final: mode {mode}; {final}")
+    if metrics:
+        t0, t1 = metrics["window"]
+        values = ", ".join(
+            f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}"
+            for k, v in metrics.items()
+            if k != "window"
+        )
+        print(f"drillstring metrics over [{t0:g}, {t1:g}]: {values}")
 
 
 def _check(args) -> int:
     model = load_model(args.model)
-    a = model.automaton
-    print(
-        f"{args.model}: ok: model {model.name!r}, {len(a.states)} states, "
-        f"{len(a.parameters)} parameters, {len(a.modes)} modes, {len(a.edges)} edges"
-    )
+    print(f"{args.model}: ok: model {model.name!r}, {model.summary()}")
     return EXIT_OK
 
 
 def _show(args) -> int:
     model = load_model(args.model)
     print(model.automaton.describe())
+    if model.outputs:
+        print("outputs: " + ", ".join(f"{k} = {v}" for k, v in model.outputs.items()))
     return EXIT_OK
 
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
-from .automaton import HybridAutomaton
+from .automaton import Automaton
 from .errors import ModelError
+from .graph import PortGraph
 from .result import Result
 from .simulate import SimulationOptions, simulate
 
@@ -20,7 +21,7 @@ class Model:
     Attributes
     ----------
     name : str
-    automaton : HybridAutomaton
+    automaton : Automaton
     t_end : float or None
         The default end time (``[simulation] t_end``).
     t_start : float
@@ -28,14 +29,34 @@ class Model:
         Default :class:`~hybridrill.SimulationOptions` settings from the file.
     source : str or None
         The file it was read from.
+    graph : PortGraph or None
+        The port graph, for a model of components.
+    outputs : dict of str to str
+        Aliases (``[outputs]``): name -> a state or output of the automaton.
     """
 
     name: str
-    automaton: HybridAutomaton
+    automaton: Automaton
     t_end: float | None = None
     t_start: float = 0.0
     settings: Mapping[str, object] = field(default_factory=dict)
     source: str | None = None
+    graph: PortGraph | None = None
+    outputs: Mapping[str, str] = field(default_factory=dict)
+
+    def summary(self) -> str:
+        """One line: the model's size."""
+        a = self.automaton
+        size = f"{len(a.states)} states, {len(a.parameters)} parameters"
+        if self.graph is None:
+            return f"{size}, {len(a.modes)} modes, {len(a.edges)} edges"
+        combinations = 1
+        for sub in self.graph.components.values():
+            combinations *= len(sub.automaton.modes)
+        return (
+            f"{len(self.graph.components)} components, {len(self.graph.connections)} "
+            f"connections, {size}, {combinations} mode combinations (built as reached)"
+        )
 
     @property
     def parameters(self) -> Mapping[str, float]:

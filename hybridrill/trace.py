@@ -13,7 +13,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Segment", "ModeTrace"]
+__all__ = ["Segment", "ModeTrace", "mode_text"]
+
+
+def mode_text(label: Mapping[str, str]) -> str:
+    """A mode label as text: ``stick``, or ``pid=linear;bit=stick`` for several components
+    (components whose only mode is ``run`` are left out)."""
+    if len(label) == 1:
+        return next(iter(label.values()))
+    return ";".join(f"{c}={m}" for c, m in label.items() if m != "run")
 
 
 @dataclass(frozen=True)

@@ -155,7 +155,7 @@ def replace(old, new):
             "automaton.edges[0].when",
             "unknown key 'when'",
         ),
-        (BASE.split("[automaton]")[0], "", "missing required key 'automaton'"),
+        (BASE.split("[automaton]")[0], "", "either an [automaton] table"),
         (
             replace("[automaton.modes.stick]", "[automaton.modes.__init__]"),
             "automaton.modes",

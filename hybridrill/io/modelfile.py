@@ -40,17 +40,13 @@ from __future__ import annotations
 
 import os
 import tomllib
-from collections.abc import Mapping
 from dataclasses import fields
 
-import sympy as sp
-
-from ..automaton import Edge, HybridAutomaton, Mode, check_parameters, check_states
 from ..errors import ModelError, ModelFileError
 from ..model import Model
 from ..simulate import SimulationOptions
-from ..symbolic import t as TIME
-from .expressions import is_valid_name, parse_condition, parse_expression
+from .automaton_table import read_automaton
+from .components_table import read_graph
 from .schema import Table
 
 __all__ = ["load_model", "loads_model"]
@@ -112,11 +108,22 @@ def _read_model(top: Table) -> Model:
         meta.take_str("description")
         meta.finish()
     parameters = _read_parameters(top.take_table("parameters"))
-    section = top.take_table("automaton", required=True)
-    automaton = _read_automaton(section, parameters, name)
+    forms = [form for form in ("automaton", "components") if form in top]
+    if len(forms) != 1:
+        raise top.error(
+            "a model file has either an [automaton] table (the raw form) or [components.*] "
+            f"tables (the component form); this one has {' and '.join(forms) or 'neither'}"
+        )
+    graph = None
+    if forms == ["automaton"]:
+        automaton = read_automaton(top.take_table("automaton"), parameters, name)
+    else:
+        graph = read_graph(top, parameters, name)
+        automaton = graph.flatten()
+    outputs = _read_outputs(top.take_table("outputs"), automaton, graph)
     t_start, t_end, settings = _read_simulation(top.take_table("simulation"))
     top.finish()
-    return Model(name, automaton, t_end, t_start, settings, top.file)
+    return Model(name, automaton, t_end, t_start, settings, top.file, graph, outputs)
 
 
 def _read_parameters(table: Table | None) -> dict[str, float]:
@@ -125,91 +132,20 @@ def _read_parameters(table: Table | None) -> dict[str, float]:
     return {key: table.number(value, key) for key, value in table.take_items()}
 
 
-def _symbols(states, parameters) -> dict[str, sp.Symbol]:
-    return {"t": TIME, **{n: sp.Symbol(n) for n in (*states, *parameters)}}
-
-
-def _expressions(table: Table, symbols: Mapping[str, sp.Symbol]) -> dict[str, sp.Expr]:
-    """Every key of ``table`` as an expression string (or a number)."""
-    out = {}
-    for key, value in table.take_items():
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
-            value = repr(table.number(value, key))
-        out[key] = parse_expression(value, symbols, path=(*table.path, key), file=table.file)
-    return out
-
-
-def _read_automaton(section: Table, parameters: Mapping[str, float], name: str):
-    try:
-        return _build_automaton(section, parameters, name)
-    except ModelError as exc:
-        if exc.file is not None:  # already located (a parse error)
-            raise
-        # a structural error found by the automaton's own validation
-        raise ModelFileError(exc.message, ("automaton", *exc.path), section.file) from None
-
-
-def _build_automaton(section: Table, parameters: Mapping[str, float], name: str):
-    states = section.take_str_list("states", required=True)
-    try:
-        check_states(states)
-    except ModelError as exc:
-        raise ModelFileError(exc.message, ("automaton", *exc.path), section.file) from None
-    try:
-        check_parameters(parameters, states)  # [parameters] is a top-level table
-    except ModelError as exc:
-        raise ModelFileError(exc.message, exc.path, section.file) from None
-    symbols = _symbols(states, parameters)
-    initial_mode = section.take_str("initial_mode")
-    init = section.take_table("initial_state")
-    initial_state = None
-    if init is not None:
-        initial_state = {k: init.number(v, k) for k, v in init.take_items()}
-    modes_table = section.take_table("modes", required=True)
-    modes = []
-    for mode_name in modes_table.keys():
-        if not is_valid_name(mode_name):
-            raise modes_table.error(f"invalid mode name {mode_name!r}; expected an identifier")
-        mode_table = modes_table.take_table(mode_name)
-        flow_table = mode_table.take_table("flow", required=True)
-        flow = _expressions(flow_table, symbols)
-        invariant = mode_table.take_str("invariant")
-        if invariant is not None:
-            invariant = parse_condition(
-                invariant, symbols, path=(*mode_table.path, "invariant"), file=section.file
-            )
-        mode_table.finish()
-        modes.append(Mode(mode_name, flow, invariant))
-    edges = []
-    for edge_table in section.take_tables("edges"):
-        guard_text = edge_table.take_str("guard", required=True)
-        guard = parse_expression(
-            guard_text, symbols, path=(*edge_table.path, "guard"), file=section.file
-        )
-        reset_table = edge_table.take_table("reset")
-        reset = _expressions(reset_table, symbols) if reset_table is not None else {}
-        edges.append(
-            Edge(
-                source=edge_table.take_str("source", required=True),
-                target=edge_table.take_str("target", required=True),
-                guard=guard,
-                direction=edge_table.take_str("direction", required=True),
-                reset=reset,
-                priority=edge_table.take_int("priority", default=0),
-                name=edge_table.take_str("name"),
-            )
-        )
-        edge_table.finish()
-    section.finish()
-    return HybridAutomaton(
-        states,
-        modes,
-        edges,
-        parameters=parameters,
-        initial_mode=initial_mode,
-        initial_state=initial_state,
-        name=name,
-    )
+def _read_outputs(table: Table | None, automaton, graph) -> dict[str, str]:
+    """``[outputs]``: aliases of states or outputs (``omega_b = "bit.omega"``)."""
+    if table is None:
+        return {}
+    known = (*automaton.states, *automaton.output_names)
+    aliases = {}
+    for alias, target in table.take_items():
+        if not isinstance(target, str):
+            raise table.error(f'expected a reference such as "bit.omega", got {target!r}', alias)
+        if target not in known:
+            hint = "component.state or component.output" if graph else "a state or an output"
+            raise table.error(f"{target!r} is not {hint}; known: {', '.join(known)}", alias)
+        aliases[alias] = target
+    return aliases
 
 
 def _read_simulation(table: Table | None):

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import csv
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from ..result import Result
+from ..signals import signals
+from ..trace import mode_text
 
 __all__ = ["run_document", "write_csv"]
 
@@ -33,16 +35,17 @@ def run_document(model_name: str, result: Result, metrics: Mapping | None = None
     }
 
 
-def mode_text(label: Mapping[str, str]) -> str:
-    """A mode label as text: ``stick``, or ``bit=stick;pid=linear`` for several components."""
-    if len(label) == 1:
-        return next(iter(label.values()))
-    return ";".join(f"{c}={m}" for c, m in label.items())
+def write_csv(
+    path: str | os.PathLike,
+    result: Result,
+    dt: float,
+    names: Sequence[str] | None = None,
+    aliases: Mapping[str, str] | None = None,
+) -> int:
+    """Write the run sampled every ``dt``: columns ``t``, the signals, ``mode``.
 
-
-def write_csv(path: str | os.PathLike, result: Result, dt: float) -> int:
-    """Write the run sampled every ``dt``: columns ``t``, each state, ``mode``.
-
+    The signals are ``names`` (states, outputs or ``aliases``), by default the states. The mode
+    column gives the modes of the components that have more than one (``pid=high;bit=stick``).
     The file is written to a temporary name and renamed into place, so that a reader never sees
     half a file.
 
@@ -51,20 +54,17 @@ def write_csv(path: str | os.PathLike, result: Result, dt: float) -> int:
     int
         The number of rows written.
     """
-    times, states, modes = result.sample(dt)
+    times, _, modes = result.sample(dt)
+    names = list(names) if names else list(result.states)
+    values = signals(result, names, times, aliases)
     target = os.fspath(path)
     partial = target + ".partial"
+    label = result.automaton.mode_label
     with open(partial, "w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["t", *result.states, "mode"])
-        label = result.automaton.mode_label
+        writer.writerow(["t", *names, "mode"])
         for i, time in enumerate(times):
-            writer.writerow(
-                [
-                    repr(float(time)),
-                    *(repr(float(v)) for v in states[:, i]),
-                    mode_text(label(modes[i])),
-                ]
-            )
+            row = [repr(float(values[n][i])) for n in names]
+            writer.writerow([repr(float(time)), *row, mode_text(label(modes[i]))])
     os.replace(partial, target)
     return len(times)
