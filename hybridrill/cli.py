@@ -6,6 +6,7 @@
                               [--method M] [--json] [--csv FILE --dt DT] [--window T0:T1]
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
+    hybridrill reproduce [--out DIR]
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
 early (Zeno behaviour, chattering, solver failure; what was computed is still printed/written).
@@ -109,6 +110,12 @@ def build_parser() -> argparse.ArgumentParser:
     show = commands.add_parser("show", help="print modes, flows, guards and resets")
     show.add_argument("model")
     show.set_defaults(handler=_show)
+
+    reproduce = commands.add_parser(
+        "reproduce", help="reproduce every case and figure of Navarro-Lopez & Suarez (2004)"
+    )
+    reproduce.add_argument("--out", default="figures", help="output folder (default: figures)")
+    reproduce.set_defaults(handler=_reproduce)
     return parser
 
 
@@ -197,6 +204,18 @@ def _show(args) -> int:
     print(model.automaton.describe())
     if model.outputs:
         print("outputs: " + ", ".join(f"{k} = {v}" for k, v in model.outputs.items()))
+    return EXIT_OK
+
+
+def _reproduce(args) -> int:
+    from .paper import reproduce  # matplotlib is imported only for this command
+
+    runs = reproduce(args.out)
+    agree = sum(run.agrees for run in runs.values())
+    details = [text for run in runs.values() for text, ok in run.checks[1:] if not ok]
+    print(f"{agree} of {len(runs)} cases agree with the paper on stick-slip")
+    for text in details:
+        print(f"  a detail of the paper's claim that hybridrill does not reproduce: {text}")
     return EXIT_OK
 
 

@@ -61,10 +61,13 @@ def fires_at_entry(value: float, delta: float, direction: int) -> bool:
 def crossed(before: float, now: float, delta: float, direction: int) -> bool:
     """Whether a function went through zero in ``direction`` between two values.
 
-    ``before`` must be strictly on the starting side; ``now`` may be within ``delta`` of zero.
+    ``before`` must be off its surface (beyond ``delta``, on the starting side); ``now`` may be
+    within ``delta`` of zero. A function that starts a segment on its surface is shown to scipy
+    as ``±delta`` at the start (see above), so it does not count as having crossed by staying
+    there.
     """
-    rising = before < 0.0 and now >= -delta
-    falling = before > 0.0 and now <= delta
+    rising = before < -delta and now >= -delta
+    falling = before > delta and now <= delta
     if direction > 0:
         return rising
     if direction < 0:

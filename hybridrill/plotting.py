@@ -1,0 +1,139 @@
+"""Figures: signals against time with a component's modes shaded, and phase portraits.
+
+Uses matplotlib with the non-interactive Agg backend (figures are written to files).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .analysis import component_phases  # noqa: E402
+from .result import Result  # noqa: E402
+from .signals import signals  # noqa: E402
+
+__all__ = ["Panel", "MODE_COLOURS", "shade_modes", "plot_panels"]
+
+MODE_COLOURS: Mapping[str, str] = {
+    "stick": "#d62728",
+    "transition": "#ff7f0e",
+    "slip": "#2ca02c",
+}
+"""Background colours of the Karnopp friction modes."""
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One panel of a figure.
+
+    Attributes
+    ----------
+    signals : sequence of str
+        What to draw against time (states, outputs or aliases); with ``against`` set, the
+        first signal is drawn against that one instead (a phase portrait).
+    ylabel : str
+    against : str or None
+        The signal on the horizontal axis of a phase portrait.
+    xlabel : str
+    inset : Panel or None
+        A small phase portrait drawn inside this panel (the paper's "small box").
+    styles : sequence of str
+        Line styles, one per signal (the paper draws its second signal dashed).
+    """
+
+    signals: Sequence[str]
+    ylabel: str
+    against: str | None = None
+    xlabel: str = "Time (s)"
+    inset: Panel | None = None
+    styles: Sequence[str] = field(default_factory=lambda: ("-", "--", ":"))
+
+
+def shade_modes(ax, result: Result, component: str, colours: Mapping[str, str] = MODE_COLOURS):
+    """Shade the background of ``ax`` by the mode of ``component`` over time."""
+    for phase in component_phases(result.trace, component):
+        colour = colours.get(phase.mode)
+        if colour is not None:
+            ax.axvspan(phase.t_start, phase.t_end, color=colour, alpha=0.12, lw=0)
+
+
+def _draw(ax, panel: Panel, values, times, result, shade: str | None) -> None:
+    if panel.against is not None:
+        ax.plot(values[panel.against], values[panel.signals[0]], "-", lw=0.8)
+        ax.set_xlabel(panel.xlabel)
+    else:
+        if shade is not None:
+            shade_modes(ax, result, shade)
+        for name, style in zip(panel.signals, panel.styles):
+            ax.plot(times, values[name], style, lw=1.0, label=name)
+        ax.set_xlabel(panel.xlabel)
+        ax.set_xlim(times[0], times[-1])
+        if len(panel.signals) > 1:
+            where = "lower right" if panel.inset is not None else "upper right"
+            ax.legend(loc=where, fontsize=8, framealpha=0.8)
+    ax.set_ylabel(panel.ylabel)
+
+
+def plot_panels(
+    result: Result,
+    panels: Sequence[Panel],
+    path: str | os.PathLike,
+    *,
+    title: str = "",
+    aliases: Mapping[str, str] | None = None,
+    shade: str | None = "bit",
+    samples: int = 4001,
+) -> None:
+    """Draw ``panels`` of a run one above the other and write the figure to ``path``.
+
+    Parameters
+    ----------
+    result : Result
+        A run that kept its dense output.
+    panels : sequence of Panel
+    path : path-like
+        The file (PNG) to write.
+    title : str
+    aliases : mapping, optional
+        The model's ``[outputs]``.
+    shade : str or None
+        The component whose modes shade the time panels (its stick, transition and slip).
+    samples : int
+        Uniform samples of the run (the solver's steps are added, so kinks are drawn sharp).
+    """
+    times = np.union1d(np.linspace(result.t_start, result.t_final, samples), result.t)
+    names = []
+    for panel in panels:
+        for p in (panel, panel.inset):
+            if p is not None:
+                names.extend(p.signals)
+                if p.against is not None:
+                    names.append(p.against)
+    values = signals(result, list(dict.fromkeys(names)), times, aliases)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(7.0, 2.6 * len(panels) + 0.4), squeeze=False)
+    for ax, panel in zip(axes[:, 0], panels):
+        _draw(ax, panel, values, times, result, shade)
+        if panel.inset is not None:
+            box = ax.inset_axes([0.62, 0.55, 0.33, 0.4])
+            _draw(box, panel.inset, values, times, result, None)
+            box.tick_params(labelsize=6)
+            box.xaxis.label.set_size(7)
+            box.yaxis.label.set_size(7)
+    if shade is not None:
+        handles = [
+            matplotlib.patches.Patch(color=c, alpha=0.25, label=m) for m, c in MODE_COLOURS.items()
+        ]
+        fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
