@@ -1,11 +1,16 @@
 """hybridrill: hybrid-automaton modelling of drillstring stick-slip oscillations.
 
-The data path: model file -> automaton -> compiled functions -> simulation -> mode trace.
+The data path, one module per arrow::
+
+    model file (io.modelfile) -> components and port graph (ports, graph)
+        -> flat automaton (automaton, graph) -> compiled functions (compile, codegen)
+        -> simulation (simulate) -> mode trace and trajectory (trace, result)
+        -> analysis and plots (signals, analysis, plotting, paper)
 
 >>> from hybridrill import HybridAutomaton, Mode, Edge, simulate
 """
 
-from .automaton import DIRECTIONS, Edge, HybridAutomaton, Mode
+from .automaton import DIRECTIONS, Automaton, Edge, HybridAutomaton, Mode
 from .compile import CompiledAutomaton, compile_automaton
 from .errors import (
     ChatteringError,
@@ -13,11 +18,17 @@ from .errors import (
     HybridrillError,
     ModelError,
     ModelFileError,
+    PortGraphError,
     SimulationStopped,
     SolverError,
     ZenoError,
 )
+from .graph import FlatAutomaton, PortGraph
+from .io.modelfile import load_model, loads_model
+from .model import Model
+from .ports import PORT_KINDS, Port, Subsystem
 from .result import Counters, Result, Trajectory
+from .signals import signals
 from .simulate import SimulationOptions, simulate
 from .symbolic import t
 from .trace import ModeTrace, Segment
@@ -26,6 +37,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DIRECTIONS",
+    "Automaton",
     "Edge",
     "HybridAutomaton",
     "Mode",
@@ -36,12 +48,22 @@ __all__ = [
     "HybridrillError",
     "ModelError",
     "ModelFileError",
+    "PortGraphError",
     "SimulationStopped",
     "SolverError",
     "ZenoError",
+    "FlatAutomaton",
+    "PortGraph",
+    "load_model",
+    "loads_model",
+    "Model",
+    "PORT_KINDS",
+    "Port",
+    "Subsystem",
     "Counters",
     "Result",
     "Trajectory",
+    "signals",
     "SimulationOptions",
     "simulate",
     "t",

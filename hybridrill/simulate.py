@@ -253,7 +253,8 @@ class _Run:
         self.compiled = compile_automaton(automaton)
         self.options = options
         self.t_start, self.t_end = t_start, t_end
-        self.p = tuple(_values(automaton.parameters, automaton.parameters, parameters, "parameter"))
+        values = _values(automaton.parameters, automaton.parameters, parameters, "parameter")
+        self.p = tuple(float(v) for v in values)  # Python floats: faster in the kernels
         self.x0 = _values(automaton.states, automaton.initial_state, initial_state, "state")
         mode = automaton.initial_mode if initial_mode is None else initial_mode
         automaton.mode(mode)  # raises ModelError for an unknown mode
