@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Sequence
 
@@ -124,6 +125,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
+    except BrokenPipeError:  # the reader went away (| head): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_OK
     except ModelError as exc:
         print(f"hybridrill: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -145,6 +150,8 @@ def _parameters(model, assignments) -> dict[str, float]:
 def _run(args) -> int:
     if args.csv and args.dt is None:
         raise ModelError("--csv needs --dt, the sampling interval")
+    if args.dt is not None and not args.csv:
+        raise ModelError("--dt goes with --csv FILE")
     model = load_model(args.model)
     parameters = _parameters(model, args.assignments)
     code = EXIT_OK
@@ -160,7 +167,11 @@ def _run(args) -> int:
         result, code = stop.result, EXIT_STOPPED
     metrics = model_metrics(model, result, args.window)
     if args.csv:
-        write_csv(args.csv, result, args.dt, list(model.outputs) or None, model.outputs)
+        try:
+            write_csv(args.csv, result, args.dt, list(model.outputs) or None, model.outputs)
+        except ValueError as exc:
+            print(f"hybridrill: error: cannot write {args.csv}: {exc}", file=sys.stderr)
+            code = max(code, EXIT_BAD_INPUT)
     if args.json:
         print(json.dumps(run_document(model.name, result, metrics), allow_nan=False))
     else:

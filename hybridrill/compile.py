@@ -130,8 +130,9 @@ class CompiledMode:
         constant during a run and needs no event).
     """
 
-    def __init__(self, automaton: Automaton, key: Hashable):
+    def __init__(self, automaton: Automaton, key: Hashable, clock: CompiledAutomaton | None = None):
         self.key = key
+        self._clock = clock
         mode = automaton.mode(key)
         edges = automaton.edges_from(key)
         self._x = automaton.state_symbols
@@ -208,16 +209,25 @@ class CompiledMode:
         """
         key = (kind, index)
         if key not in self._lie:
+            start = time.perf_counter()
             h = self._guards_frozen[index] if kind == "guard" else self.surfaces[index].expr
             rate = sp.diff(h, TIME) + sum(
                 sp.diff(h, x) * f for x, f in zip(self._x, self._flow_frozen)
             )
             self._lie[key] = self._kernel(rate, f"lie_{kind}{index}")
+            if self._clock is not None:
+                self._clock.compile_seconds += time.perf_counter() - start
         return self._lie[key]
 
 
 def _relax(cond: sp.Basic, tol: sp.Symbol) -> sp.Basic:
-    """Turn every relation ``a < b`` of a condition into ``a - b < tol*(1 + |a| + |b|)``."""
+    """Turn every relation ``a < b`` of a condition into ``a - b < tol*(1 + |a| + |b|)``.
+
+    Negations are pushed down to the relations first (``not a < b`` is ``a >= b``), so that
+    the tolerance always relaxes the condition.
+    """
+    if isinstance(cond, sp.Not):
+        return _relax(_negate(cond.args[0]), tol)
     if isinstance(cond, sp.core.relational.Relational):
         lhs, rhs = cond.lhs, cond.rhs
         slack = tol * (1 + magnitude(lhs) + magnitude(rhs))
@@ -226,9 +236,22 @@ def _relax(cond: sp.Basic, tol: sp.Symbol) -> sp.Basic:
         if isinstance(cond, (sp.StrictGreaterThan, sp.GreaterThan)):
             return sp.Ge(lhs - rhs, -slack)
         return sp.Le(sp.Abs(lhs - rhs), slack)
-    if isinstance(cond, (sp.And, sp.Or, sp.Not)):
+    if isinstance(cond, (sp.And, sp.Or)):
         return cond.func(*(_relax(a, tol) for a in cond.args))
     return cond
+
+
+def _negate(cond: sp.Basic) -> sp.Basic:
+    """``not cond`` with the negation pushed down to the relations (De Morgan)."""
+    if isinstance(cond, sp.Not):
+        return cond.args[0]
+    if isinstance(cond, sp.core.relational.Relational):
+        return cond.negated
+    if isinstance(cond, sp.And):
+        return sp.Or(*(_negate(a) for a in cond.args))
+    if isinstance(cond, sp.Or):
+        return sp.And(*(_negate(a) for a in cond.args))
+    return sp.Not(cond)
 
 
 class CompiledAutomaton:
@@ -253,7 +276,7 @@ class CompiledAutomaton:
         compiled = self._modes.get(key)
         if compiled is None:
             start = time.perf_counter()
-            compiled = self._modes[key] = CompiledMode(self.automaton, key)
+            compiled = self._modes[key] = CompiledMode(self.automaton, key, self)
             self.compile_seconds += time.perf_counter() - start
         return compiled
 

@@ -26,7 +26,7 @@ import sympy as sp
 
 from .automaton import Automaton, Edge, Mode, check_parameters
 from .errors import ModelError, PortGraphError
-from .io.expressions import is_valid_name, parse_expression
+from .io.expressions import is_valid_identifier, parse_expression
 from .ports import Subsystem
 from .symbolic import canonical_symbols, check_expression, to_expr
 from .symbolic import t as TIME
@@ -79,7 +79,7 @@ class PortGraph:
     def add(self, name: str, subsystem: Subsystem, **values: float | str | sp.Expr) -> PortGraph:
         """Add a component; ``values`` set its parameters (numbers, or expressions of the
         model-level parameters). Returns the graph."""
-        if not is_valid_name(name):
+        if not is_valid_identifier(name):
             raise PortGraphError(f"invalid component name {name!r}; expected an identifier")
         if name in self._components:
             raise PortGraphError(f"component {name!r} is added twice")

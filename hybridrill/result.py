@@ -194,7 +194,8 @@ class Result:
         return self.trajectory(time)
 
     def sample(self, dt: float) -> tuple[np.ndarray, np.ndarray, list]:
-        """Sample the run every ``dt`` from ``t_start`` to ``t_final`` (both included).
+        """Sample the run at ``t_start + k*dt`` up to ``t_final`` (``t_final`` is a sample when
+        the span is a multiple of ``dt``).
 
         Returns
         -------
@@ -206,6 +207,8 @@ class Result:
         """
         if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"dt must be a positive number, got {dt!r}")
+        if not self.trajectory.pieces:
+            raise ValueError("the run has no trajectory to sample (it stopped at its start)")
         span = self.t_final - self.t_start
         count = int(math.floor(span / dt * (1 + 1e-12))) + 1
         times = self.t_start + dt * np.arange(count)

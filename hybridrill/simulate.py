@@ -306,8 +306,9 @@ class _Run:
         label = self.automaton.mode_label(mode)
         return ",".join(label.values()) if len(label) > 1 else next(iter(label.values()))
 
-    def count_event(self, t: float, what: str, mode: Hashable, x: np.ndarray) -> None:
-        self.recent.append((t, what))
+    def count_event(self, t: float, what: str, mode, x: np.ndarray, rate: bool = True) -> None:
+        """Check the event limits after an event; ``rate``: count it in the event-rate test
+        (the later edges of an instantaneous cascade do not, they have a limit of their own)."""
         opts = self.options
         if self.counters.n_events > opts.max_events:
             raise self.stop(
@@ -317,6 +318,9 @@ class _Run:
                 x,
                 mode,
             )
+        if not rate:
+            return
+        self.recent.append((t, what))
         if len(self.recent) == opts.rate_window:
             first = self.recent[0][0]
             span = t - first
@@ -349,22 +353,38 @@ class _Run:
 
     # -- discrete steps ------------------------------------------------------------------------
     def enter(self, mode: Hashable, t: float, x: np.ndarray):
-        """Re-check the guards at entry and take edges until none fires (the cascade)."""
+        """Re-check the guards at entry and take edges until none fires (the cascade).
+
+        The guards are evaluated with the branches the mode's discontinuity surfaces take at
+        the entry state, as the next segment will see them. The edges of one cascade count once
+        in the event-rate test (they happen at one instant); the cascade itself is bounded by
+        ``max_cascade``.
+
+        Returns
+        -------
+        mode, x, compiled mode, branches
+        """
         tol = self.options.guard_tol
-        for _ in range(self.options.max_cascade + 1):
+        for taken in range(self.options.max_cascade + 1):
             cm = self.compiled.mode(mode)
-            checks = cm.guard_check(t, x, self.p) if cm.guards else ()
-            n = len(cm.guards)
-            fired = [
-                g
-                for g, value, size in zip(cm.guards, checks[:n], checks[n:])
-                if fires_at_entry(value, tolerance(tol, size), g.direction)
-                and g.enabled(t, x, self.p)
-            ]
+            sigma = self.branches(cm, t, x, mode)
+            fired = []
+            if cm.guards:
+                sizes = cm.guard_check(t, x, self.p)[len(cm.guards) :]
+                fired = [
+                    g
+                    for g, size in zip(cm.guards, sizes)
+                    if fires_at_entry(
+                        g.value(t, x, self.p, sigma), tolerance(tol, size), g.direction
+                    )
+                    and g.enabled(t, x, self.p)
+                ]
             if not fired:
                 self.check_invariant(cm, t, x, "entered", mode)
-                return mode, x, cm
-            mode, x = self.take(_best(fired), t, x, mode)
+                return mode, x, cm, sigma
+            if taken == self.options.max_cascade:
+                break
+            mode, x = self.take(_best(fired), t, x, mode, instant=False)
         chain = ", ".join(s.edge for s in self.segments[-6:])
         raise self.stop(
             ZenoError,
@@ -375,40 +395,50 @@ class _Run:
             mode,
         )
 
-    def take(self, guard, t: float, x: np.ndarray, mode):
-        self.close_segment(t, x, guard.edge.label)
+    def branches(self, cm: CompiledMode, t: float, x: np.ndarray, mode) -> tuple[float, ...]:
+        """The branches of the mode's discontinuity surfaces at ``(t, x)``; sliding stops."""
+        sigma, sliding = initial_branches(cm, t, x, self.p, self.options.guard_tol)
+        if sliding is not None:
+            raise self.stop(
+                ChatteringError,
+                f"chattering in mode {self.describe(mode)!r} at t = {t:.12g}: the flow pushes "
+                f"the state onto the surface of {cm.surfaces[sliding].origin} from both sides "
+                "(a sliding motion that a single flow cannot follow); model the motion on the "
+                "surface as a mode of its own, e.g. a stick mode",
+                t,
+                x,
+                mode,
+            )
+        return sigma
+
+    def take(self, guard, t: float, x: np.ndarray, mode, instant: bool = True):
+        """Take the edge of ``guard`` at ``(t, x)``; ``instant``: count it in the rate test."""
         if guard.reset is not None:
-            x = np.array(guard.reset(t, x, self.p), dtype=float)
-            if not np.all(np.isfinite(x)):
+            after = np.array(guard.reset(t, x, self.p), dtype=float)
+            if not np.all(np.isfinite(after)):
                 raise self.stop(
                     SolverError,
-                    f"the reset of edge {guard.edge.label!r} at t = {t:.12g} gave a non-finite "
-                    "state",
+                    f"the reset of edge {guard.edge.label!r} at t = {t:.12g} gives a non-finite "
+                    f"state ({dict(zip(self.automaton.states, after.tolist()))}); the run is "
+                    "kept up to the state before it",
                     t,
                     x,
                     mode,
                 )
+            x_after = after
+        else:
+            x_after = x
+        self.close_segment(t, x, guard.edge.label)
         self.counters.n_transitions += 1
-        self.open_segment(guard.target, t, x)
-        self.count_event(t, guard.edge.label, guard.target, x)
-        return guard.target, x
+        self.open_segment(guard.target, t, x_after)
+        self.count_event(t, guard.edge.label, guard.target, x_after, rate=instant)
+        return guard.target, x_after
 
     # -- one segment ---------------------------------------------------------------------------
-    def integrate(self, cm: CompiledMode, mode, t0: float, x0: np.ndarray):
-        """Integrate one segment of ``mode`` from ``(t0, x0)`` to its first event or the end."""
+    def integrate(self, cm: CompiledMode, mode, t0: float, x0: np.ndarray, sigma):
+        """Integrate one segment of ``mode`` from ``(t0, x0)`` with branches ``sigma`` to its
+        first event or the end."""
         opts, p = self.options, self.p
-        sigma, sliding = initial_branches(cm, t0, x0, p, opts.guard_tol)
-        if sliding is not None:
-            raise self.stop(
-                ChatteringError,
-                f"chattering in mode {self.describe(mode)!r} at t = {t0:.12g}: the flow pushes "
-                f"the state onto the surface of {cm.surfaces[sliding].origin} from both sides "
-                "(a sliding motion that a single flow cannot follow); model the motion on the "
-                "surface as a mode of its own, e.g. a stick mode",
-                t0,
-                x0,
-                mode,
-            )
         events = segment_events(cm, t0, x0, p, sigma, opts.guard_tol)
 
         def solve(fun):
@@ -510,8 +540,8 @@ class _Run:
         except (ArithmeticError, ValueError) as again:  # an event function raised
             raise self.stop(
                 SolverError,
-                f"evaluating mode {self.describe(mode)!r} failed in the segment that starts at "
-                f"t = {t0:.12g}: {type(again).__name__}: {again} (first: {exc})",
+                f"evaluating a guard or surface of mode {self.describe(mode)!r} failed in the "
+                f"segment that starts at t = {t0:.12g}: {type(again).__name__}: {again}",
                 t0,
                 x0,
                 mode,
@@ -542,10 +572,29 @@ class _Run:
     def execute(self) -> Result:
         t, x, mode = self.t_start, self.x0, self.mode0
         self.open_segment(mode, t, x)
-        mode, x, cm = self.enter(mode, t, x)
+        try:
+            return self.loop(t, x, mode)
+        except ModelError:
+            raise
+        except (ArithmeticError, ValueError) as exc:  # a reset, guard or invariant raised
+            t, x, mode = self._where
+            raise self.stop(
+                SolverError,
+                f"evaluating a reset, guard or invariant of mode {self.describe(mode)!r} failed "
+                f"at t = {t:.12g}: {type(exc).__name__}: {exc}",
+                t,
+                x,
+                mode,
+            ) from None
+
+    def loop(self, t: float, x: np.ndarray, mode) -> Result:
+        self._where = (t, x, mode)
+        mode, x, cm, sigma = self.enter(mode, t, x)
         while t < self.t_end:
-            outcome, events = self.integrate(cm, mode, t, x)
+            self._where = (t, x, mode)
+            outcome, events = self.integrate(cm, mode, t, x, sigma)
             t, x = outcome.t, outcome.x
+            self._where = (t, x, mode)
             if outcome.finished:
                 break
             happened = self.crossings(outcome, events)
@@ -557,10 +606,11 @@ class _Run:
             self.check_invariant(cm, t, x, "left", mode)
             if edges:
                 mode, x = self.take(_best(edges), t, x, mode)
-                mode, x, cm = self.enter(mode, t, x)
             else:
                 self.counters.n_crossings += sum(e.kind == "surface" for e in happened)
                 self.count_event(t, _restart(cm, happened), mode, x)
+            # a new mode, or new branches of the same one: guards may now be past their surface
+            mode, x, cm, sigma = self.enter(mode, t, x)
         self.check_invariant(cm, t, x, "ended in", mode)
         return self.result("completed", "", t, x, mode)
 

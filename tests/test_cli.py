@@ -167,3 +167,31 @@ def test_errors_from_the_real_command_have_no_traceback(tmp_path):
         lines = done.stderr.strip().splitlines()
         assert len(lines) == 1
         assert lines[0].startswith(f"hybridrill: error: {bad}: automaton.edges[1].guard: ")
+
+
+def test_csv_without_dense_output_is_a_clear_error(tmp_path, capsys):
+    model = tmp_path / "m.toml"
+    model.write_text(
+        (EXAMPLES / "spring_bit.toml")
+        .read_text()
+        .replace("[simulation]", "[simulation]\ndense = false")
+    )
+    code, out, err = run(capsys, "run", str(model), "--csv", str(tmp_path / "x.csv"), "--dt", "1")
+    assert code == 2
+    assert "cannot write" in err and "dense" in err and "Traceback" not in err
+
+
+def test_dt_without_csv(capsys):
+    code, _, err = run(capsys, "run", MODEL, "--dt", "1")
+    assert code == 2 and "--dt goes with --csv" in err
+
+
+def test_closed_pipe_is_quiet():
+    done = subprocess.run(
+        f"{sys.executable} -m hybridrill run {MODEL} | head -n 1",
+        shell=True,
+        capture_output=True,
+        text=True,
+    )
+    assert done.stdout.startswith("model spring-driven-bit")
+    assert done.stderr == ""

@@ -149,3 +149,28 @@ def test_arbitrary_text_parses_or_raises_expression_error(text):
         return
     assert isinstance(result, sp.Expr)
     assert result.free_symbols <= set(SYMBOLS.values())
+
+
+@pytest.mark.parametrize(
+    "text, reason",
+    [
+        ("1e308*10", "too large for a float"),
+        ("(-8)**(1/3)", "not a finite real number"),
+        ("sqrt(-1)*x", "not real"),
+        ("log(-1)", "not real"),
+    ],
+)
+def test_constants_must_be_finite_reals(text, reason):
+    with pytest.raises(ExpressionError, match=reason):
+        parse_expression(text, SYMBOLS)
+
+
+def test_long_sums_are_not_deep():
+    assert parse_expression("+".join(["x"] * 150), SYMBOLS) == 150 * x
+
+
+def test_keywords_are_not_names():
+    from hybridrill.io.expressions import is_valid_identifier, is_valid_name
+
+    assert not is_valid_name("lambda") and not is_valid_name("t") and is_valid_name("x_1")
+    assert is_valid_identifier("t") and not is_valid_identifier("class")

@@ -193,3 +193,24 @@ def test_no_end_time():
 def test_numbers_in_flows_and_resets_are_accepted():
     model = loads_model(replace('phi_b = "0", w_b = "0" }', "phi_b = 0, w_b = 0.0 }"))
     assert float(model.automaton.modes["stick"].flow["w_b"]) == 0.0
+
+
+def test_simulation_span_and_infinite_max_step():
+    with pytest.raises(ModelFileError, match="must be later than t_start") as caught:
+        loads_model(replace("t_end = 60.0", "t_end = 60.0\nt_start = 70.0"), file="m.toml")
+    assert caught.value.key == "simulation.t_end"
+    model = loads_model(replace("rtol = 1e-10", "rtol = 1e-10\nmax_step = inf"))
+    assert model.options().max_step == float("inf")
+
+
+def test_raw_form_outputs():
+    text = replace(
+        'initial_mode = "stick"',
+        'initial_mode = "stick"\noutputs = { twist = "phi_r - phi_b", T_f = "Ts" }',
+    ).replace("[automaton.modes.slip]\n", '[automaton.modes.slip]\noutputs = { T_f = "Tc" }\n')
+    model = loads_model(text)
+    assert model.automaton.output_names == ("twist", "T_f")
+    assert str(model.automaton.modes["slip"].outputs["T_f"]) == "Tc"
+    with pytest.raises(ModelError, match="unknown symbol") as caught:
+        loads_model(text.replace('"phi_r - phi_b"', '"phi_r - q"'), file="m.toml")
+    assert caught.value.key == "automaton.outputs.twist"

@@ -305,3 +305,51 @@ def test_shallow_undershoot_of_the_oscillator_is_not_missed():
     for segment in result.trace[1:-1]:
         if segment.mode == "slip":
             assert segment.duration == pytest.approx(slip, rel=1e-8)
+
+
+# -- review fixes ----------------------------------------------------------------------------
+def test_cascade_limit_counts_edges_exactly():
+    edges = [Edge("a", "b", "x", "rising"), Edge("b", "a", "x", "rising")]
+    with pytest.raises(ZenoError, match=r"after 100 edges \(max_cascade\)") as caught:
+        simulate(ramp(edges, x0=1.0), 1.0)  # the defaults: the cascade limit, not the rate
+    assert caught.value.result.counters.n_transitions == 100
+
+
+def test_guard_that_jumps_through_zero_at_a_surface_fires():
+    # sign(x - 1) jumps from -1 to +1 when x crosses 1: the rising edge fires there
+    jump = ramp([Edge("a", "b", "sign(x - 1)", "rising")])
+    result = simulate(jump, 3.0, **TIGHT)
+    assert result.trace.modes == ["a", "b"]
+    assert result.trace[0].t_end == pytest.approx(1.0, abs=1e-9)
+
+
+def test_reset_that_raises_is_a_solver_error():
+    system = ramp([Edge("a", "b", "x - 1", "rising", reset={"x": "log(x - 1)"})])
+    with pytest.raises(SolverError, match="reset, guard or invariant") as caught:
+        simulate(system, 3.0)
+    assert caught.value.result.t_final == pytest.approx(1.0)
+
+
+def test_reset_to_a_non_finite_state_keeps_the_state_before_it():
+    system = HybridAutomaton(
+        ["x"],
+        [Mode("a", {"x": "1"}), Mode("b", {"x": "1"})],
+        [Edge("a", "b", "x - 2", "rising", reset={"x": "big*x"})],
+        parameters={"big": 1e308},
+    )
+    with pytest.raises(SolverError, match="non-finite") as caught:
+        simulate(system, 3.0)
+    result = caught.value.result
+    assert result.final_mode == "a" and result.counters.n_transitions == 0
+    assert result.final_state["x"] == pytest.approx(2.0)
+    assert result.trace[-1].edge is None
+
+
+def test_negated_invariant_is_relaxed_not_tightened():
+    system = HybridAutomaton(
+        ["x"],
+        [Mode("a", {"x": "1"}, invariant="not (1 < x < 3)"), Mode("b", {"x": "1"})],
+        [Edge("a", "b", "x - 1", "rising")],
+    )
+    result = simulate(system, 2.0, **TIGHT)  # leaves a at x = 1, on the invariant's boundary
+    assert result.trace.modes == ["a", "b"]

@@ -9,9 +9,9 @@ is the guard's magnitude, the sum of the absolute values of its terms):
   is the instantaneous cascade. ``either`` edges have no firing side and never fire at entry.
 * **Zero at the start.** A guard on its surface when a segment starts does not fire by leaving
   it: it fires only when it has genuinely crossed, i.e. gone to the other side and come back
-  through zero. This is done by showing scipy, at the segment's first instant only, a value just
-  on the side the guard would have to come *from* to fire: ``+delta`` for ``rising``, ``-delta``
-  for ``falling``, and the side the flow moves it to for ``either``.
+  through zero. For the segment, the guard is shifted to be exactly zero at its start, and
+  scipy is shown, at the segment's first instant only, ``±delta`` on the side the flow moves it
+  to (the sign of its time derivative there): leaving is then no sign change, coming back is.
 * **Simultaneity.** When scipy stops at a crossing at ``t*``, every other guard that crossed in
   the same step and is within ``delta`` of zero at ``t*`` has crossed at the same instant.
 * **Tangent starts.** A function on its surface whose time derivative is zero there too (a

@@ -13,7 +13,7 @@ import sympy as sp
 from ..automaton import Edge, HybridAutomaton, Mode, check_parameters, check_states
 from ..errors import ModelError, ModelFileError
 from ..symbolic import t as TIME
-from .expressions import is_valid_name, parse_condition, parse_expression
+from .expressions import is_valid_identifier, parse_condition, parse_expression
 from .schema import Table
 
 __all__ = ["read_automaton", "expressions"]
@@ -55,12 +55,16 @@ def read_automaton(
     name : str
     inputs, outputs : optional
         For a subsystem: its input names, and its outputs with their default values (``None``
-        for an output that every mode gives).
+        for an output that every mode gives). Without ``outputs``, the section's own
+        ``outputs`` table is read (``name = "expression"``).
     parameters_path : sequence of str
         Where ``parameters`` were declared, for errors.
     """
+    if outputs is None:  # the raw form: [automaton] outputs = { name = "expression" }
+        table = section.take_table("outputs")
+        outputs = dict(table.take_items()) if table is not None else {}
     try:
-        return _read(section, parameters, name, inputs, outputs or {}, parameters_path)
+        return _read(section, parameters, name, inputs, outputs, parameters_path)
     except ModelError as exc:
         raise _located(exc, section) from None
 
@@ -99,7 +103,7 @@ def _read(section, parameters, name, inputs, outputs, parameters_path) -> Hybrid
 
 
 def _read_mode(modes_table: Table, name: str, symbols) -> Mode:
-    if not is_valid_name(name):
+    if not is_valid_identifier(name):
         raise modes_table.error(f"invalid mode name {name!r}; expected an identifier")
     table = modes_table.take_table(name)
     flow_table = table.take_table("flow", required=True)

@@ -21,6 +21,7 @@ Sizes are bounded (:data:`MAX_LENGTH`, :data:`MAX_DEPTH`, :data:`MAX_NODES`,
 from __future__ import annotations
 
 import ast
+import keyword
 import math
 import re
 from collections.abc import Callable, Mapping, Sequence
@@ -38,14 +39,15 @@ __all__ = [
     "MAX_EXPONENT",
     "NAME_PATTERN",
     "is_valid_name",
+    "is_valid_identifier",
     "parse_expression",
     "parse_condition",
 ]
 
 MAX_LENGTH = 10_000
 """Longest expression string accepted, in characters."""
-MAX_DEPTH = 64
-"""Deepest nesting of the syntax tree accepted."""
+MAX_DEPTH = 200
+"""Deepest nesting of expression nodes accepted (a sum of n terms nests n deep)."""
 MAX_NODES = 4_000
 """Largest number of syntax-tree nodes accepted."""
 MAX_EXPONENT = 1_000
@@ -56,8 +58,20 @@ NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z|_[A-Za-z0-9][A-Za-z0-9_]*\Z"
 
 
 def is_valid_name(name: object) -> bool:
-    """Tell whether ``name`` is a valid symbol name (an identifier not starting with ``__``)."""
-    return isinstance(name, str) and NAME_PATTERN.match(name) is not None and name != "t"
+    """Tell whether ``name`` is a valid symbol name: an identifier that does not start with
+    ``__``, is not a Python keyword (it could not be written in an expression), and is not ``t``
+    (time)."""
+    return is_valid_identifier(name) and name != "t"
+
+
+def is_valid_identifier(name: object) -> bool:
+    """Tell whether ``name`` is an identifier that does not start with ``__`` and is not a
+    Python keyword (the rule for mode and component names)."""
+    return (
+        isinstance(name, str)
+        and NAME_PATTERN.match(name) is not None
+        and not keyword.iskeyword(name)
+    )
 
 
 def _where(cond: sp.Basic, a: sp.Expr, b: sp.Expr) -> sp.Expr:
@@ -267,16 +281,31 @@ def _syntax_tree(text: object, builder: _Builder) -> ast.AST:
             raise builder.fail(f"nested deeper than {MAX_DEPTH} levels")
         if count > MAX_NODES:
             raise builder.fail(f"more than {MAX_NODES} syntax nodes")
-        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node))
+        for child in ast.iter_child_nodes(node):
+            if isinstance(
+                child, (ast.operator, ast.unaryop, ast.cmpop, ast.boolop, ast.expr_context)
+            ):
+                continue
+            stack.append((child, depth + 1))
     return tree.body
 
 
 def _check_result(expr: sp.Basic, builder: _Builder) -> None:
     if expr.has(*_NON_FINITE):
         raise builder.fail("the expression divides by zero or is not finite")
+    if expr.has(sp.I):
+        raise builder.fail("the expression is not real (it has the imaginary unit)")
     for power in expr.atoms(sp.Pow):
         if power.exp.is_Number and abs(float(power.exp)) > MAX_EXPONENT:
             raise builder.fail(f"exponent {power.exp} is larger than {MAX_EXPONENT} in size")
+    for number in expr.atoms(sp.Number):
+        if not math.isfinite(float(number)):
+            raise builder.fail(f"the number {number} is too large for a float")
+    for node in sp.preorder_traversal(expr):
+        if isinstance(node, sp.Expr) and not node.free_symbols and not node.is_Atom:
+            value = complex(node.evalf(17))
+            if value.imag != 0 or not math.isfinite(value.real):
+                raise builder.fail(f"the constant {node} is not a finite real number")
 
 
 def _parse(text, symbols, path, file, build) -> sp.Basic:

@@ -15,7 +15,7 @@ The raw-automaton form::
 
     [automaton.modes.stick]
     flow = { phi_r = "Omega", phi_b = "0", w_b = "0" }
-    invariant = "w_b == 0"          # optional
+    invariant = "abs(w_b) <= 1e-9"  # optional
 
     [[automaton.edges]]
     source = "stick"
@@ -153,9 +153,14 @@ def _read_simulation(table: Table | None):
         return 0.0, None, {}
     t_start = table.take_number("t_start", default=0.0)
     t_end = table.take_number("t_end")
+    if t_end is not None and not t_end > t_start:
+        raise table.error(f"t_end ({t_end:g}) must be later than t_start ({t_start:g})", "t_end")
     settings = {}
     for key, kind in _SETTINGS.items():
-        value = getattr(table, f"take_{kind}")(key)
+        if key == "max_step":  # inf (no limit) is its default, and may be written
+            value = table.take_number(key, allow_infinity=True)
+        else:
+            value = getattr(table, f"take_{kind}")(key)
         if value is not None:
             settings[key] = value
     table.finish()

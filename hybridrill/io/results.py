@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import math
 import os
 from collections.abc import Mapping, Sequence
 
@@ -27,12 +28,24 @@ def run_document(model_name: str, result: Result, metrics: Mapping | None = None
         Analysis metrics to include under ``"metrics"``.
     """
     summary = result.summary()
-    return {
+    document = {
         "model": model_name,
         "parameters": {k: float(v) for k, v in result.parameters.items()},
         **summary,
         "metrics": dict(metrics or {}),
     }
+    return _finite(document)
+
+
+def _finite(value):
+    """The document with every non-finite float replaced by ``None`` (JSON has no inf/NaN)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return value
 
 
 def write_csv(

@@ -86,11 +86,21 @@ class Table:
             raise self.error(f"expected a string, got {describe_value(value)}", key)
         return value
 
-    def take_number(self, key: str, *, required: bool = False, default: float | None = None):
-        """A finite number (an integer or a float, not a boolean)."""
+    def take_number(
+        self,
+        key: str,
+        *,
+        required: bool = False,
+        default: float | None = None,
+        allow_infinity: bool = False,
+    ):
+        """A finite number (an integer or a float, not a boolean); ``allow_infinity`` also
+        accepts ``inf``."""
         value = self._get(key, required)
         if value is _MISSING:
             return default
+        if allow_infinity and value == math.inf and not isinstance(value, bool):
+            return math.inf
         return self.number(value, key)
 
     def number(self, value: Any, *key: str) -> float:
