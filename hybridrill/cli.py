@@ -26,7 +26,7 @@ from .analysis import model_metrics
 from .errors import ModelError, SimulationStopped
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
-from .simulate import METHODS
+from .options import METHODS
 from .trace import mode_text
 
 __all__ = ["main", "build_parser"]

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .simulate import Result
+    from .result import Result
 
 __all__ = [
     "HybridrillError",

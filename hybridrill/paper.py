@@ -357,7 +357,7 @@ def write_tables(runs: Mapping[str, CaseResult], out: str) -> tuple[str, str]:
         handle.write("| " + " | ".join(header) + " |\n")
         handle.write("|" + "---|" * len(header) + "\n")
         for row in rows:
-            handle.write("| " + " | ".join(row) + " |\n")
+            handle.write("| " + " | ".join(cell.replace("|", "\\|") for cell in row) + " |\n")
     return md_path, csv_path
 
 

@@ -25,10 +25,8 @@ from __future__ import annotations
 
 import math
 import time
-from collections import Counter as _Tally
-from collections import deque
 from collections.abc import Hashable, Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -45,83 +43,12 @@ from .guards.events import (
     tolerance,
 )
 from .guards.verify import hidden_crossing
+from .guards.zeno import EventLimits
+from .options import METHODS, SimulationOptions, with_settings
 from .result import Counters, Piece, Result, Trajectory
-from .trace import ModeTrace, Segment
+from .trace import ModeTrace, Segment, mode_text
 
 __all__ = ["SimulationOptions", "simulate", "METHODS"]
-
-METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-"""The integration methods of :func:`scipy.integrate.solve_ivp`."""
-
-
-@dataclass(frozen=True)
-class SimulationOptions:
-    """Settings of a simulation.
-
-    Attributes
-    ----------
-    rtol, atol : float
-        Relative and absolute tolerances of the integrator.
-    method : str
-        A :func:`scipy.integrate.solve_ivp` method (default ``"DOP853"``, the most efficient
-        at the tight tolerances event location needs).
-    max_step : float
-        Largest step the integrator may take.
-    max_events : int
-        Largest number of discrete events (edges and surface crossings) in a run.
-    max_event_rate : float
-        Largest number of events per unit of simulated time, measured over the last
-        ``rate_window`` events. A run beyond it is stopped as Zeno.
-    rate_window : int
-        Number of recent events the rate is measured over.
-    max_cascade : int
-        Largest number of edges taken at one instant.
-    guard_tol : float
-        Relative zero tolerance of guards and surfaces: a function ``g`` whose terms have total
-        size ``m`` is on its surface when ``|g| <= guard_tol * (1 + m)``.
-    dense : bool
-        Keep the dense output (the trajectory callable at any time). Without it the result
-        keeps the solver's steps, the mode trace and the final state.
-    check_invariants : bool
-        Check each mode's invariant when it is entered and left.
-    """
-
-    rtol: float = 1e-8
-    atol: float = 1e-10
-    method: str = "DOP853"
-    max_step: float = math.inf
-    max_events: int = 1_000_000
-    max_event_rate: float = 1e4
-    rate_window: int = 50
-    max_cascade: int = 100
-    guard_tol: float = 1e-10
-    dense: bool = True
-    check_invariants: bool = True
-
-    def __post_init__(self) -> None:
-        for name in ("rtol", "atol", "max_step", "max_event_rate", "guard_tol"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-                raise ModelError(f"expected a positive number, got {value!r}", (name,))
-            if name != "max_step" and not math.isfinite(value):
-                raise ModelError(f"expected a finite number, got {value!r}", (name,))
-        for name in ("max_events", "rate_window", "max_cascade"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ModelError(f"expected a positive integer, got {value!r}", (name,))
-        if self.method not in METHODS:
-            raise ModelError(
-                f"unknown method {self.method!r}; expected one of: {', '.join(METHODS)}",
-                ("method",),
-            )
-        for name in ("dense", "check_invariants"):
-            if not isinstance(getattr(self, name), bool):
-                raise ModelError(f"expected true or false, got {getattr(self, name)!r}", (name,))
-
-    @classmethod
-    def names(cls) -> tuple[str, ...]:
-        """The names of the settings."""
-        return tuple(f.name for f in fields(cls))
 
 
 def simulate(
@@ -179,26 +106,10 @@ def simulate(
     >>> round(result.trace[0].t_end, 6)   # sqrt(2/9.81)
     0.451524
     """
-    options = _options(options, settings)
+    options = with_settings(options, settings)
     t_start, t_end = _span(t_start, t_end)
     run = _Run(automaton, t_start, t_end, parameters, initial_state, initial_mode, options)
     return run.execute()
-
-
-def _options(options: SimulationOptions | None, settings: Mapping[str, object]):
-    if options is None:
-        options = SimulationOptions()
-    unknown = sorted(set(settings) - set(SimulationOptions.names()))
-    if unknown:
-        raise ModelError(
-            f"unknown setting(s) {', '.join(unknown)}; "
-            f"expected: {', '.join(SimulationOptions.names())}"
-        )
-    if settings:
-        values = {f: getattr(options, f) for f in SimulationOptions.names()}
-        values.update(settings)
-        options = SimulationOptions(**values)
-    return options
 
 
 def _span(t_start: object, t_end: object) -> tuple[float, float]:
@@ -262,7 +173,7 @@ class _Run:
         self.counters = Counters()
         self.pieces: list[Piece] = []
         self.segments: list[Segment] = []
-        self.recent: deque[tuple[float, str]] = deque(maxlen=options.rate_window)
+        self.limits = EventLimits(options.max_events, options.max_event_rate, options.rate_window)
         self._open: tuple[Hashable, float, np.ndarray] | None = None
         self._compile_before = self.compiled.compile_seconds
         self._wall = time.perf_counter()
@@ -303,39 +214,13 @@ class _Run:
         return error(message, self.result(error.status, message, t, x, mode))
 
     def describe(self, mode: Hashable) -> str:
-        label = self.automaton.mode_label(mode)
-        return ",".join(label.values()) if len(label) > 1 else next(iter(label.values()))
+        return mode_text(self.automaton.mode_label(mode))
 
     def count_event(self, t: float, what: str, mode, x: np.ndarray, rate: bool = True) -> None:
-        """Check the event limits after an event; ``rate``: count it in the event-rate test
-        (the later edges of an instantaneous cascade do not, they have a limit of their own)."""
-        opts = self.options
-        if self.counters.n_events > opts.max_events:
-            raise self.stop(
-                ZenoError,
-                f"more than {opts.max_events} events (max_events); the last at t = {t:.12g}",
-                t,
-                x,
-                mode,
-            )
-        if not rate:
-            return
-        self.recent.append((t, what))
-        if len(self.recent) == opts.rate_window:
-            first = self.recent[0][0]
-            span = t - first
-            if span * opts.max_event_rate < opts.rate_window:
-                cycling = _Tally(what for _, what in self.recent).most_common(4)
-                names = ", ".join(f"{w} ({n}x)" for w, n in cycling)
-                raise self.stop(
-                    ZenoError,
-                    f"Zeno behaviour: {opts.rate_window} events within {span:.3g} time units "
-                    f"(limit {opts.max_event_rate:g} per unit time) from t = {first:.12g} to "
-                    f"t = {t:.12g}; cycling: {names}",
-                    t,
-                    x,
-                    mode,
-                )
+        """Check the event limits (:class:`~hybridrill.guards.zeno.EventLimits`) after one."""
+        diagnosis = self.limits.check(t, what, self.counters.n_events, rate)
+        if diagnosis is not None:
+            raise self.stop(ZenoError, diagnosis, t, x, mode)
 
     # -- invariants ----------------------------------------------------------------------------
     def check_invariant(self, cm: CompiledMode, t: float, x: np.ndarray, when: str, mode) -> None:

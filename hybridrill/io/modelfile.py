@@ -44,7 +44,7 @@ from dataclasses import fields
 
 from ..errors import ModelError, ModelFileError
 from ..model import Model
-from ..simulate import SimulationOptions
+from ..options import SimulationOptions
 from .automaton_table import read_automaton
 from .components_table import read_graph
 from .schema import Table

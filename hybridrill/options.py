@@ -1,0 +1,103 @@
+"""Simulation settings: :class:`SimulationOptions`."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+
+from .errors import ModelError
+
+__all__ = ["METHODS", "SimulationOptions", "with_settings"]
+
+METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+"""The integration methods of :func:`scipy.integrate.solve_ivp`."""
+
+
+@dataclass(frozen=True)
+class SimulationOptions:
+    """Settings of a simulation.
+
+    Attributes
+    ----------
+    rtol, atol : float
+        Relative and absolute tolerances of the integrator.
+    method : str
+        A :func:`scipy.integrate.solve_ivp` method (default ``"DOP853"``, the most efficient
+        at the tight tolerances event location needs).
+    max_step : float
+        Largest step the integrator may take.
+    max_events : int
+        Largest number of discrete events (edges and surface crossings) in a run.
+    max_event_rate : float
+        Largest number of events per unit of simulated time, measured over the last
+        ``rate_window`` events. A run beyond it is stopped as Zeno.
+    rate_window : int
+        Number of recent events the rate is measured over.
+    max_cascade : int
+        Largest number of edges taken at one instant.
+    guard_tol : float
+        Relative zero tolerance of guards and surfaces: a function ``g`` whose terms have total
+        size ``m`` is on its surface when ``|g| <= guard_tol * (1 + m)``.
+    dense : bool
+        Keep the dense output (the trajectory callable at any time). Without it the result
+        keeps the solver's steps, the mode trace and the final state.
+    check_invariants : bool
+        Check each mode's invariant when it is entered and left.
+    """
+
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    method: str = "DOP853"
+    max_step: float = math.inf
+    max_events: int = 1_000_000
+    max_event_rate: float = 1e4
+    rate_window: int = 50
+    max_cascade: int = 100
+    guard_tol: float = 1e-10
+    dense: bool = True
+    check_invariants: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("rtol", "atol", "max_step", "max_event_rate", "guard_tol"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+                raise ModelError(f"expected a positive number, got {value!r}", (name,))
+            if name != "max_step" and not math.isfinite(value):
+                raise ModelError(f"expected a finite number, got {value!r}", (name,))
+        for name in ("max_events", "rate_window", "max_cascade"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ModelError(f"expected a positive integer, got {value!r}", (name,))
+        if self.method not in METHODS:
+            raise ModelError(
+                f"unknown method {self.method!r}; expected one of: {', '.join(METHODS)}",
+                ("method",),
+            )
+        for name in ("dense", "check_invariants"):
+            if not isinstance(getattr(self, name), bool):
+                raise ModelError(f"expected true or false, got {getattr(self, name)!r}", (name,))
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """The names of the settings."""
+        return tuple(f.name for f in fields(cls))
+
+
+def with_settings(
+    options: SimulationOptions | None, settings: Mapping[str, object]
+) -> SimulationOptions:
+    """``options`` (default: the defaults) with individual ``settings`` changed."""
+    if options is None:
+        options = SimulationOptions()
+    unknown = sorted(set(settings) - set(SimulationOptions.names()))
+    if unknown:
+        raise ModelError(
+            f"unknown setting(s) {', '.join(unknown)}; "
+            f"expected: {', '.join(SimulationOptions.names())}"
+        )
+    if settings:
+        values = {f: getattr(options, f) for f in SimulationOptions.names()}
+        values.update(settings)
+        options = SimulationOptions(**values)
+    return options
