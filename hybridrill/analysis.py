@@ -122,7 +122,9 @@ def model_metrics(model, result: Result, window: tuple[float, float] | None = No
     Runs that kept no dense output, or stopped before the window, give ``{}``.
     """
     automaton = model.automaton
-    if "bit" not in automaton.components or not result.trajectory.pieces:
+    if "bit" not in automaton.components or "bit.omega" not in automaton.states:
+        return {}
+    if not result.trajectory.pieces:
         return {}
     if any(piece.sol is None for piece in result.trajectory.pieces):
         return {}

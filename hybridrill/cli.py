@@ -169,8 +169,9 @@ def _run(args) -> int:
     if args.csv:
         try:
             write_csv(args.csv, result, args.dt, list(model.outputs) or None, model.outputs)
-        except ValueError as exc:
-            print(f"hybridrill: error: cannot write {args.csv}: {exc}", file=sys.stderr)
+        except (ValueError, OSError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
+            print(f"hybridrill: error: cannot write {args.csv}: {reason}", file=sys.stderr)
             code = max(code, EXIT_BAD_INPUT)
     if args.json:
         print(json.dumps(run_document(model.name, result, metrics), allow_nan=False))

@@ -7,10 +7,11 @@ For each mode the compiler generates, with :func:`sympy.cse` and scalar :mod:`ma
 * one function per guard of the mode's edges and per discontinuity surface of its flow,
   ``g(t, x, p, s) -> float``, used as :func:`scipy.integrate.solve_ivp` events;
 * one function per reset, ``reset(t, x, p) -> list`` (the whole new state);
-* checks used at mode entry: the guards' and surfaces' values with their magnitudes (for the
-  "is it on its surface?" test), and the invariant;
-* lazily, the Lie derivative ``dg/dt`` along the flow of any guard or surface, needed only when a
-  segment starts exactly on that surface.
+* the magnitudes of the guards and surfaces (the sum of the absolute values of their terms, the
+  scale of their zero tolerance), the invariant, and the outputs;
+* lazily, the Lie derivatives ``dg/dt`` (and ``d2g/dt2``) along the flow of each guard and
+  surface: the rate of a guard is used to find crossings hidden inside a step and the side a
+  function on its surface moves to.
 
 Here ``x`` is the state vector, ``p`` the parameter vector and ``s`` the branch vector of the
 mode's discontinuity surfaces (see :mod:`hybridrill.guards.surfaces`). Modes are compiled on
@@ -162,10 +163,9 @@ class CompiledMode:
         self.outputs: Numeric = self._kernel(
             [mode.outputs[o] for o in automaton.output_names], "outputs", branches=False
         )
-        # guard values as written (no frozen branch), with their magnitudes: used at entry
-        raw = [e.guard for e in edges]
-        self.guard_check: Numeric = self._kernel(
-            [*raw, *(magnitude(g) for g in raw)], "guard_check", branches=False
+        # the scale of each guard's zero tolerance (of the guard as written)
+        self.guard_sizes: Numeric = self._kernel(
+            [magnitude(e.guard) for e in edges], "guard_sizes", branches=False
         )
         self.surface_magnitudes: Numeric = self._kernel(
             [magnitude(s.expr) for s in self.surfaces], "surface_magnitudes"
@@ -177,7 +177,7 @@ class CompiledMode:
             arguments = [*self._arguments(branches=False), Argument("tol", tol)]
             self.invariant = generate(arguments, _relax(mode.invariant, tol), "invariant")
             self.invariant_text = sp.sstr(mode.invariant)
-        self._lie: dict[tuple[str, int], Numeric] = {}
+        self._lie: dict[tuple[str, int, int], Numeric] = {}
 
     def _arguments(self, branches: bool = True) -> list[Argument]:
         """``(t, x, p, s)``, or ``(t, x, p)`` without the branch vector."""
@@ -202,19 +202,21 @@ class CompiledMode:
         new = [edge.reset.get(s, automaton.symbols[s]) for s in automaton.states]
         return self._kernel(new, "reset", branches=False)
 
-    def lie_derivative(self, kind: str, index: int) -> Numeric:
-        """``dh/dt`` along the frozen flow for guard (``kind="guard"``) or surface ``index``.
+    def lie_derivative(self, kind: str, index: int, order: int = 1) -> Numeric:
+        """``d^order h/dt^order`` along the frozen flow, for guard (``kind="guard"``) or
+        surface ``index``.
 
         Compiled on first request and cached.
         """
-        key = (kind, index)
+        key = (kind, index, order)
         if key not in self._lie:
             start = time.perf_counter()
             h = self._guards_frozen[index] if kind == "guard" else self.surfaces[index].expr
-            rate = sp.diff(h, TIME) + sum(
-                sp.diff(h, x) * f for x, f in zip(self._x, self._flow_frozen)
-            )
-            self._lie[key] = self._kernel(rate, f"lie_{kind}{index}")
+            for _ in range(order):
+                h = sp.diff(h, TIME) + sum(
+                    sp.diff(h, x) * f for x, f in zip(self._x, self._flow_frozen)
+                )
+            self._lie[key] = self._kernel(h, f"lie{order}_{kind}{index}")
             if self._clock is not None:
                 self._clock.compile_seconds += time.perf_counter() - start
         return self._lie[key]
@@ -235,6 +237,8 @@ def _relax(cond: sp.Basic, tol: sp.Symbol) -> sp.Basic:
             return sp.Le(lhs - rhs, slack)
         if isinstance(cond, (sp.StrictGreaterThan, sp.GreaterThan)):
             return sp.Ge(lhs - rhs, -slack)
+        if isinstance(cond, sp.Ne):
+            return sp.true  # within the tolerance of any point, some point differs
         return sp.Le(sp.Abs(lhs - rhs), slack)
     if isinstance(cond, (sp.And, sp.Or)):
         return cond.func(*(_relax(a, tol) for a in cond.args))

@@ -41,6 +41,10 @@ class _Component:
     values: Mapping[str, float | sp.Expr]  # parameter -> number or model-level expression
 
 
+def _article(kind: str) -> str:
+    return f"{'an' if kind[0] in 'aeiou' else 'a'} {kind}"
+
+
 def _split(reference: str, what: str) -> tuple[str, str]:
     if not isinstance(reference, str) or reference.count(".") != 1:
         raise PortGraphError(f"{what} {reference!r} is not of the form 'component.port'")
@@ -70,7 +74,7 @@ class PortGraph:
     def __init__(self, parameters: Mapping[str, float] | None = None, *, name: str = "model"):
         self.name = name
         self.parameters: dict[str, float] = check_parameters(parameters or {}, ())
-        self._symbols = {"t": TIME, **{n: sp.Symbol(n) for n in self.parameters}}
+        self._symbols = {n: sp.Symbol(n) for n in self.parameters}  # parameters are constants
         self.graph = nx.MultiDiGraph()
         self._components: dict[str, _Component] = {}
         self._drivers: dict[tuple[str, str], tuple[str, str]] = {}
@@ -121,8 +125,8 @@ class PortGraph:
         into = self._port(c_in, p_in, "input")
         if out.kind != into.kind:
             raise PortGraphError(
-                f"kind mismatch: {source!r} is a {out.kind} output but {target!r} is a "
-                f"{into.kind} input"
+                f"kind mismatch: {source!r} gives {_article(out.kind)} but {target!r} takes "
+                f"{_article(into.kind)}"
             )
         if (c_in, p_in) in self._drivers:
             other = ".".join(self._drivers[(c_in, p_in)])

@@ -232,7 +232,8 @@ def run_case(case: Case, models: dict[str, Model] | None = None) -> CaseResult:
 
 def _after_breakaway(run: CaseResult, name: str) -> np.ndarray:
     """``|signal|`` from the bit's first breakaway (its first slip) to the end of the run."""
-    start = next(p.t_start for p in component_phases(run.result.trace, "bit") if p.mode == "slip")
+    phases = component_phases(run.result.trace, "bit")
+    start = next((p.t_start for p in phases if p.mode == "slip"), run.result.t_start)
     times = np.linspace(start, run.result.t_final, 20001)
     return np.abs(signals(run.result, [name], times)[name])
 
@@ -304,6 +305,10 @@ def _swing(run: CaseResult, name: str) -> float:
     return float(values.max() - values.min())
 
 
+def _number(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3f}"
+
+
 def write_tables(runs: Mapping[str, CaseResult], out: str) -> tuple[str, str]:
     """Write ``cases.md`` and ``cases.csv`` into ``out``; return their paths."""
     header = [
@@ -334,8 +339,8 @@ def write_tables(runs: Mapping[str, CaseResult], out: str) -> tuple[str, str]:
                 "yes" if run.case.stick_slip else "no",
                 ours,
                 f"{m['stick_fraction']:.3f}",
-                f"{m['severity']:.3f}",
-                "-" if m["period"] is None else f"{m['period']:.3f}",
+                _number(m["severity"]),
+                _number(m["period"]),
                 f"{m['bit_speed_max']:.2f}",
                 "yes" if run.agrees else "NO",
                 checks,

@@ -237,13 +237,14 @@ class _Run:
             )
 
     # -- discrete steps ------------------------------------------------------------------------
-    def enter(self, mode: Hashable, t: float, x: np.ndarray):
+    def enter(self, mode: Hashable, t: float, x: np.ndarray, skip: frozenset[int] = frozenset()):
         """Re-check the guards at entry and take edges until none fires (the cascade).
 
         The guards are evaluated with the branches the mode's discontinuity surfaces take at
-        the entry state, as the next segment will see them. The edges of one cascade count once
-        in the event-rate test (they happen at one instant); the cascade itself is bounded by
-        ``max_cascade``.
+        the entry state, as the next segment will see them. ``skip``: guards of the current
+        mode not to fire (those that just left a band around their surface, which is not a
+        crossing). The edges of one cascade count once in the event-rate test (they happen at
+        one instant); the cascade itself is bounded by ``max_cascade``.
 
         Returns
         -------
@@ -252,24 +253,28 @@ class _Run:
         tol = self.options.guard_tol
         for taken in range(self.options.max_cascade + 1):
             cm = self.compiled.mode(mode)
-            sigma = self.branches(cm, t, x, mode)
+            sigma, sliding = initial_branches(cm, t, x, self.p, tol)
             fired = []
             if cm.guards:
-                sizes = cm.guard_check(t, x, self.p)[len(cm.guards) :]
+                sizes = cm.guard_sizes(t, x, self.p)
                 fired = [
                     g
                     for g, size in zip(cm.guards, sizes)
-                    if fires_at_entry(
+                    if g.index not in skip
+                    and fires_at_entry(
                         g.value(t, x, self.p, sigma), tolerance(tol, size), g.direction
                     )
                     and g.enabled(t, x, self.p)
                 ]
             if not fired:
+                if sliding is not None:
+                    raise self.chattering(cm, sliding, t, x, mode)
                 self.check_invariant(cm, t, x, "entered", mode)
                 return mode, x, cm, sigma
             if taken == self.options.max_cascade:
                 break
             mode, x = self.take(_best(fired), t, x, mode, instant=False)
+            skip = frozenset()
         chain = ", ".join(s.edge for s in self.segments[-6:])
         raise self.stop(
             ZenoError,
@@ -280,21 +285,17 @@ class _Run:
             mode,
         )
 
-    def branches(self, cm: CompiledMode, t: float, x: np.ndarray, mode) -> tuple[float, ...]:
-        """The branches of the mode's discontinuity surfaces at ``(t, x)``; sliding stops."""
-        sigma, sliding = initial_branches(cm, t, x, self.p, self.options.guard_tol)
-        if sliding is not None:
-            raise self.stop(
-                ChatteringError,
-                f"chattering in mode {self.describe(mode)!r} at t = {t:.12g}: the flow pushes "
-                f"the state onto the surface of {cm.surfaces[sliding].origin} from both sides "
-                "(a sliding motion that a single flow cannot follow); model the motion on the "
-                "surface as a mode of its own, e.g. a stick mode",
-                t,
-                x,
-                mode,
-            )
-        return sigma
+    def chattering(self, cm: CompiledMode, surface: int, t: float, x, mode) -> ChatteringError:
+        return self.stop(
+            ChatteringError,
+            f"chattering in mode {self.describe(mode)!r} at t = {t:.12g}: the flow pushes "
+            f"the state onto the surface of {cm.surfaces[surface].origin} from both sides "
+            "(a sliding motion that a single flow cannot follow); model the motion on the "
+            "surface as a mode of its own, e.g. a stick mode",
+            t,
+            x,
+            mode,
+        )
 
     def take(self, guard, t: float, x: np.ndarray, mode, instant: bool = True):
         """Take the edge of ``guard`` at ``(t, x)``; ``instant``: count it in the rate test."""
@@ -316,6 +317,7 @@ class _Run:
         self.close_segment(t, x, guard.edge.label)
         self.counters.n_transitions += 1
         self.open_segment(guard.target, t, x_after)
+        self._where = (t, x_after, guard.target)
         self.count_event(t, guard.edge.label, guard.target, x_after, rate=instant)
         return guard.target, x_after
 
@@ -446,7 +448,7 @@ class _Run:
         for k, event in enumerate(events):
             if k in outcome.located:
                 happened.append(event)
-            elif event.kind != "band" and outcome.t_prev < outcome.t:
+            elif not event.band and outcome.t_prev < outcome.t:
                 before = event.function(outcome.t_prev, outcome.x_prev)
                 now = event.function(outcome.t, outcome.x)
                 if crossed(before, now, event.delta, event.direction):
@@ -486,16 +488,20 @@ class _Run:
             edges = [
                 cm.guards[e.index]
                 for e in happened
-                if e.kind == "edge" and cm.guards[e.index].enabled(t, x, self.p)
+                if e.kind == "edge" and not e.band and cm.guards[e.index].enabled(t, x, self.p)
             ]
             self.check_invariant(cm, t, x, "left", mode)
+            skip = frozenset()
             if edges:
                 mode, x = self.take(_best(edges), t, x, mode)
             else:
-                self.counters.n_crossings += sum(e.kind == "surface" for e in happened)
+                self.counters.n_crossings += sum(
+                    e.kind == "surface" and not e.band for e in happened
+                )
                 self.count_event(t, _restart(cm, happened), mode, x)
+                skip = frozenset(e.index for e in happened if e.band and e.kind == "edge")
             # a new mode, or new branches of the same one: guards may now be past their surface
-            mode, x, cm, sigma = self.enter(mode, t, x)
+            mode, x, cm, sigma = self.enter(mode, t, x, skip)
         self.check_invariant(cm, t, x, "ended in", mode)
         return self.result("completed", "", t, x, mode)
 
@@ -509,11 +515,13 @@ def _restart(cm: CompiledMode, happened: list[SegmentEvent]) -> str:
     """What made a segment restart in the same mode, for diagnoses."""
     names = []
     for event in happened:
-        if event.kind == "surface":
+        if event.band:
+            names.append("a function left its surface tangentially")
+        elif event.kind == "surface":
             names.append(f"surface {cm.surfaces[event.index].origin}")
-        elif event.kind == "edge":
+        else:
             names.append(f"{cm.guards[event.index].edge.label} (condition false)")
-    return ", ".join(names) or "a surface left tangentially"
+    return ", ".join(names)
 
 
 def _best(guards):

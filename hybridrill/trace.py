@@ -21,7 +21,8 @@ def mode_text(label: Mapping[str, str]) -> str:
     (components whose only mode is ``run`` are left out)."""
     if len(label) == 1:
         return next(iter(label.values()))
-    return ";".join(f"{c}={m}" for c, m in label.items() if m != "run")
+    shown = [f"{c}={m}" for c, m in label.items() if m != "run"]
+    return ";".join(shown or (f"{c}={m}" for c, m in label.items()))
 
 
 @dataclass(frozen=True)

@@ -79,7 +79,10 @@ def small_graph():
         (lambda g: g.connect("pdi.torque", "table.drive"), "unknown component 'pdi'"),
         (lambda g: g.connect("pid.torq", "table.drive"), "has no output 'torq'"),
         (lambda g: g.connect("pid.torque", "table.angle"), "'angle' is an output"),
-        (lambda g: g.connect("table.angle", "table.drive"), "kind mismatch: 'table.angle' is a"),
+        (
+            lambda g: g.connect("table.angle", "table.drive"),
+            "kind mismatch: 'table.angle' gives an",
+        ),
         (
             lambda g: g.connect("pid.torque", "table.drive").connect("pid.raw", "table.drive"),
             "input 'table.drive' is driven twice: by 'pid.torque' and 'pid.raw'",
@@ -246,7 +249,11 @@ def replace(old, new, text=NAVARRO):
             "unknown component type 'pipe2'",
         ),
         (replace('law = "stribeck"', 'law = "coulomb"'), "components.bit", "unknown slip law"),
-        (replace("Jb = 0.0318", "Jbb = 0.0318"), "components.bit.Jbb", "has no parameter 'Jbb'"),
+        (
+            replace("Jb = 0.0318", "Jbb = 0.0318"),
+            "components.bit.Jbb",
+            "has no parameter or option 'Jbb'",
+        ),
         (
             replace('Omega = "Omega"', 'Omega = "Omgea"'),
             "components.pid.Omega",
@@ -358,3 +365,38 @@ def test_metrics_window_past_the_run_is_empty():
     from hybridrill.analysis import model_metrics
 
     assert model_metrics(model, result, (20.0, 30.0)) == {}
+
+
+def test_harmonic_builder_uses_the_section_iii_weight():
+    assert drillstring(2, wob="harmonic").parameters["Wob0"] == 10.0
+    assert drillstring(2).parameters["Wob0"] == 1.0
+
+
+def test_more_component_file_errors():
+    with pytest.raises(ModelError) as caught:
+        loads_model(NAVARRO.split("[components.table]")[0] + "[components]\n", file="m.toml")
+    assert caught.value.key == "components"
+    bad = CUSTOM.replace('gain = "drive"', 'gain = "drvie"')
+    with pytest.raises(ModelError, match="unknown symbol 'drvie'") as caught:
+        loads_model(bad, file="m.toml")
+    assert caught.value.key == "components.motor.parameters.gain"
+    with pytest.raises(ModelError, match="no parameter or option 'states'") as caught:
+        loads_model(replace("Jb = 0.0318", 'states = ["x"]'), file="m.toml")
+
+
+def test_unwritable_csv_still_prints_the_run(tmp_path, capsys):
+    code = main(
+        [
+            "run",
+            str(EXAMPLES / "spring_bit.toml"),
+            "--json",
+            "--csv",
+            str(tmp_path / "missing" / "x.csv"),
+            "--dt",
+            "1",
+        ]
+    )
+    out, err = capsys.readouterr()
+    assert code == 2
+    assert json.loads(out)["status"] == "completed"
+    assert "cannot write" in err and "No such file" in err

@@ -353,3 +353,32 @@ def test_negated_invariant_is_relaxed_not_tightened():
     )
     result = simulate(system, 2.0, **TIGHT)  # leaves a at x = 1, on the invariant's boundary
     assert result.trace.modes == ["a", "b"]
+
+
+def test_a_mode_left_at_once_does_not_chatter():
+    # mode a would slide along x = 0, but its edge fires at entry
+    system = HybridAutomaton(
+        ["x", "y"],
+        [Mode("a", {"x": "-sign(x) + 0.5", "y": "1"}), Mode("b", {"x": "0", "y": "1"})],
+        [Edge("a", "b", "y - 1", "rising")],
+        initial_state={"x": 0.0, "y": 2.0},
+    )
+    result = simulate(system, 1.0)
+    assert result.trace.modes == ["a", "b"] and result.trace[0].duration == 0.0
+
+
+def test_tangent_start_leaving_to_the_firing_side_does_not_fire():
+    # x' = t starts on x = 0 with zero slope and rises: like a non-tangent start, not a crossing
+    system = HybridAutomaton(
+        ["x"], [Mode("a", {"x": "t"}), Mode("b", {"x": "t"})], [Edge("a", "b", "x", "rising")]
+    )
+    assert simulate(system, 2.0, **TIGHT).trace.modes == ["a"]
+    # and coming back through zero is a crossing: x' = t*(t - 2) dips below and rises again
+    system = HybridAutomaton(
+        ["x"],
+        [Mode("a", {"x": "t*(t - 2)"}), Mode("b", {"x": "0"})],
+        [Edge("a", "b", "x", "rising")],
+    )
+    result = simulate(system, 4.0, **TIGHT)
+    assert result.trace.modes == ["a", "b"]
+    assert result.trace[0].t_end == pytest.approx(3.0, abs=1e-8)  # t**3/3 - t**2 = 0

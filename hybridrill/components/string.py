@@ -56,7 +56,8 @@ def drillstring(
         The base weight on bit.
     parameters : mapping, optional
         Model-level parameters overriding :data:`DEFAULTS` (``Omega``, ``Wob0``, ``Kw``, ``ka``,
-        ``ca``, ``k``, ``c``, ``Jp``).
+        ``ca``, ``k``, ``c``, ``Jp``). With ``wob="harmonic"`` the default ``Wob0`` is 10 N,
+        the harmonic source's (Section III).
     name : str, optional
 
     Returns
@@ -68,6 +69,8 @@ def drillstring(
     if wob not in ("constant", "harmonic"):
         raise ModelError(f"unknown weight-on-bit source {wob!r}; expected constant or harmonic")
     values = dict(DEFAULTS)
+    if wob == "harmonic":
+        values["Wob0"] = 10.0  # the harmonic source's own default (Section III)
     for key, value in (parameters or {}).items():
         if key not in values:
             raise ModelError(f"unknown drillstring parameter {key!r}; known: {', '.join(values)}")

@@ -112,12 +112,13 @@ def initial_branches(
     sigma : tuple of float
         One branch per surface (inner first, so each surface sees the branches before it).
     sliding : int or None
-        The index of a surface the flow slides along, if any (the branches after it are then
-        not determined).
+        The index of the first surface the flow slides along, if any; its branch is 0 (the
+        value on the surface), so that the guards can still be evaluated.
     """
     sigma = [0.0] * len(cm.surfaces)
     if not sigma:
         return (), None
+    sliding = None
     sizes = cm.surface_magnitudes(t, x, p, tuple(sigma))
     for i in range(len(sigma)):
         value = cm.surface_values[i](t, x, p, tuple(sigma))
@@ -131,9 +132,10 @@ def initial_branches(
             rates.append(rate(t, x, p, tuple(sigma)))
         choice = choose_branch(*rates)
         if choice == SLIDING:
-            return tuple(sigma), i
+            sliding = i if sliding is None else sliding
+            choice = 0.0
         sigma[i] = choice
-    return tuple(sigma), None
+    return tuple(sigma), sliding
 
 
 @dataclass
@@ -142,9 +144,8 @@ class SegmentEvent:
 
     Attributes
     ----------
-    kind : {"edge", "surface", "band"}
-        An edge's guard, a discontinuity surface of the flow, or the band of a function that
-        started tangent to its surface (leaving it only restarts the segment).
+    kind : {"edge", "surface"}
+        An edge's guard, or a discontinuity surface of the flow.
     index : int
         The guard's or surface's index in the compiled mode.
     function : callable
@@ -154,6 +155,9 @@ class SegmentEvent:
     delta : float
         Its zero tolerance.
     direction : int
+    band : bool
+        Whether this is the band of a function that started tangent to its surface: leaving
+        the band only restarts the segment.
     """
 
     kind: str
@@ -162,6 +166,7 @@ class SegmentEvent:
     rate: Function | None
     delta: float
     direction: int
+    band: bool = False
 
 
 def _scipy_event(function: Function, direction: int, t0: float, start: float | None) -> Function:
@@ -187,12 +192,21 @@ def _event(kind, index, value, rate, direction, delta, moving, t0, x0, p, sigma)
     if moving == 0:  # tangent: restart once it has left a band around the surface
         band = 4.0 * delta
         function = _scipy_event(lambda t, y: abs(value(t, y, p, sigma) - start) - band, 1, t0, None)
-        return SegmentEvent("band", index, function, None, delta, 1)
+        return SegmentEvent(kind, index, function, None, delta, 1, band=True)
     # on its surface and leaving it: shift it to be exactly zero at t0, and show scipy the side
     # it moves to, so that leaving is not a crossing but coming back is
     side = delta if moving > 0 else -delta
     function = _scipy_event(lambda t, y: value(t, y, p, sigma) - start, direction, t0, side)
     return SegmentEvent(kind, index, function, rate, delta, direction)
+
+
+def _motion(cm: CompiledMode, kind: str, index: int, t0, x0, p, sigma) -> float:
+    """The side a function on its surface moves to: the sign of its first non-zero time
+    derivative (first or second order); 0 if both vanish."""
+    rate = cm.lie_derivative(kind, index)(t0, x0, p, sigma)
+    if rate != 0:
+        return rate
+    return cm.lie_derivative(kind, index, order=2)(t0, x0, p, sigma)
 
 
 def segment_events(
@@ -202,13 +216,13 @@ def segment_events(
     ``sigma``: one per guard, then one per surface that depends on time or the state."""
     events: list[SegmentEvent] = []
     n = len(cm.guards)
-    checks = cm.guard_check(t0, x0, p) if n else ()
+    sizes = cm.guard_sizes(t0, x0, p) if n else ()
     for j, guard in enumerate(cm.guards):
-        delta = tolerance(guard_tol, checks[n + j])
+        delta = tolerance(guard_tol, sizes[j])
         rate = cm.lie_derivative("guard", j)
         moving = None
-        if abs(checks[j]) <= delta:
-            moving = rate(t0, x0, p, sigma)
+        if abs(guard.value(t0, x0, p, sigma)) <= delta:  # as the segment will see it
+            moving = _motion(cm, "guard", j, t0, x0, p, sigma)
         events.append(
             _event("edge", j, guard.value, rate, guard.direction, delta, moving, t0, x0, p, sigma)
         )

@@ -33,6 +33,8 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.core.relational import Relational
 
+from ..errors import ModelError
+
 __all__ = ["Surface", "freeze"]
 
 
@@ -100,7 +102,10 @@ class _Freezer:
     def condition(self, cond: sp.Basic) -> sp.Basic:
         if isinstance(cond, Relational):
             if isinstance(cond, (sp.Eq, sp.Ne)):
-                raise ValueError("equality conditions are not supported in a flow")
+                raise ModelError(
+                    f"the condition {cond} of a Piecewise: equality conditions are not "
+                    "supported in a flow (they hold on a set of measure zero)"
+                )
             lhs, rhs = self.rewrite(cond.lhs), self.rewrite(cond.rhs)
             return cond.func(self.branch(lhs - rhs, cond), 0)
         if isinstance(cond, (sp.And, sp.Or, sp.Not)):

@@ -60,9 +60,6 @@ def read_automaton(
     parameters_path : sequence of str
         Where ``parameters`` were declared, for errors.
     """
-    if outputs is None:  # the raw form: [automaton] outputs = { name = "expression" }
-        table = section.take_table("outputs")
-        outputs = dict(table.take_items()) if table is not None else {}
     try:
         return _read(section, parameters, name, inputs, outputs, parameters_path)
     except ModelError as exc:
@@ -80,6 +77,9 @@ def _read(section, parameters, name, inputs, outputs, parameters_path) -> Hybrid
     except ModelError as exc:
         raise ModelFileError(exc.message, (*parameters_path, *exc.path[1:]), section.file) from None
     symbols = {"t": TIME, **{n: sp.Symbol(n) for n in (*states, *parameters, *inputs)}}
+    if outputs is None:  # the raw form: [automaton] outputs = { name = "expression" }
+        table = section.take_table("outputs")
+        outputs = expressions(table, symbols) if table is not None else {}
     initial_mode = section.take_str("initial_mode")
     init = section.take_table("initial_state")
     initial_state = None

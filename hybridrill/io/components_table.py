@@ -23,11 +23,14 @@ from __future__ import annotations
 import inspect
 from collections.abc import Mapping
 
+import sympy as sp
+
 from ..components import TYPES
 from ..errors import ModelError, ModelFileError
 from ..graph import PortGraph
 from ..ports import Port, Subsystem
 from .automaton_table import read_automaton
+from .expressions import parse_expression
 from .schema import Table
 
 __all__ = ["read_graph"]
@@ -40,6 +43,8 @@ def read_graph(top: Table, parameters: Mapping[str, float], name: str) -> PortGr
     except ModelError as exc:
         raise ModelFileError(exc.message, exc.path, top.file) from None
     components = top.take_table("components", required=True)
+    if not components.data:
+        raise components.error("a model of components needs at least one [components.NAME]")
     for cname in list(components.keys()):
         table = components.take_table(cname)
         subsystem, values = _read_component(table, parameters)
@@ -90,11 +95,28 @@ def _read_component(table: Table, parameters: Mapping[str, float]):
     except ModelError as exc:
         raise table.error(exc.message) from None
     values = {}
+    known = subsystem.automaton.parameters
     for key, value in table.take_items():
         if key in ("type", *options):
             continue
+        if key not in known:
+            raise table.error(
+                f"{kind} has no parameter or option {key!r}; its parameters: "
+                f"{', '.join(known) or 'none'}"
+                + (
+                    f"; its options: {', '.join(options_of(factory))}"
+                    if options_of(factory)
+                    else ""
+                ),
+                key,
+            )
         values[key] = _value(table, key, value)
     return subsystem, values
+
+
+def options_of(factory) -> list[str]:
+    """The options of a component type: its factory's keyword arguments."""
+    return list(inspect.signature(factory).parameters)
 
 
 def _value(table: Table, key: str, value: object):
@@ -111,7 +133,12 @@ def _read_custom(table: Table, parameters: Mapping[str, float]):
         for key, value in local.take_items():
             if isinstance(value, str):
                 defaults[key] = 0.0  # replaced by the expression when the graph is built
-                values[key] = value
+                values[key] = parse_expression(
+                    value,
+                    {n: sp.Symbol(n) for n in parameters},
+                    path=(*local.path, key),
+                    file=table.file,
+                )
             else:
                 defaults[key] = local.number(value, key)
     ports = []
