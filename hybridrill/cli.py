@@ -6,6 +6,7 @@
                               [--method M] [--json] [--csv FILE --dt DT] [--window T0:T1]
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
+    hybridrill analyze RESULT.json [OTHER.json] [--window T0:T1] [--json]
     hybridrill reproduce [--out DIR]
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
@@ -22,7 +23,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from .analysis import model_metrics
+from .analysis import analyze_document, compare_documents, load_run_document, model_metrics
 from .errors import ModelError, SimulationStopped
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
@@ -111,6 +112,15 @@ def build_parser() -> argparse.ArgumentParser:
     show = commands.add_parser("show", help="print modes, flows, guards and resets")
     show.add_argument("model")
     show.set_defaults(handler=_show)
+
+    analyze = commands.add_parser(
+        "analyze", help="mode-trace analysis of a saved run (hybridrill run --json > RESULT.json)"
+    )
+    analyze.add_argument("result", help="a result of hybridrill run --json")
+    analyze.add_argument("other", nargs="?", help="a second result, to compare with the first")
+    analyze.add_argument("--window", type=_window, metavar="T0:T1", help="restrict to a window")
+    analyze.add_argument("--json", action="store_true", help="print the analysis as JSON")
+    analyze.set_defaults(handler=_analyze)
 
     reproduce = commands.add_parser(
         "reproduce", help="reproduce every case and figure of Navarro-Lopez & Suarez (2004)"
@@ -216,6 +226,52 @@ def _show(args) -> int:
     print(model.automaton.describe())
     if model.outputs:
         print("outputs: " + ", ".join(f"{k} = {v}" for k, v in model.outputs.items()))
+    return EXIT_OK
+
+
+def _analyze(args) -> int:
+    first = load_run_document(args.result)
+    if args.other is not None:
+        report = compare_documents(first, load_run_document(args.other))
+        if args.json:
+            print(json.dumps(report, allow_nan=False))
+            return EXIT_OK
+        print(f"{'metric':<28} {'first':>14} {'second':>14} {'second - first':>16}")
+        for key in report["a"]:
+            if key in report["difference"]:
+                a, b, d = report["a"][key], report["b"][key], report["difference"][key]
+                print(f"{key:<28} {a:>14.6g} {b:>14.6g} {d:>16.6g}")
+        when = report["first_divergence"]
+        print(
+            "the bit's mode traces " + ("never part" if when is None else f"part at t = {when:.9g}")
+        )
+        return EXIT_OK
+    report = analyze_document(first, args.window)
+    if args.json:
+        print(json.dumps(report, allow_nan=False))
+        return EXIT_OK
+    print(f"model {report['model']}: {report['status']}")
+    for component, stats in report["components"].items():
+        print(f"component {component}")
+        for mode, time in stats["time_in_mode"].items():
+            share = stats["fraction_in_mode"].get(mode, 0.0)
+            dwell = stats["dwell"].get(mode)
+            extra = (
+                f"; {dwell['count']} complete visits of {dwell['mean']:.6g} s on average "
+                f"({dwell['min']:.6g} to {dwell['max']:.6g})"
+                if dwell
+                else ""
+            )
+            print(f"  {mode:<12} {time:12.6g} s ({100 * share:5.1f} %){extra}")
+        for source, row in stats["transitions"].items():
+            print("  " + ", ".join(f"{source} -> {target}: {n}" for target, n in row.items()))
+        if stats["stick_onsets"]:
+            period = stats["period"]
+            text = f", period {period['mean']:.6g} s (cv {period['cv']:.2g})" if period else ""
+            print(f"  {len(stats['stick_onsets'])} stick onsets{text}")
+    metrics = report["metrics"]
+    if metrics:
+        print("metrics: " + ", ".join(f"{k} = {v}" for k, v in metrics.items()))
     return EXIT_OK
 
 

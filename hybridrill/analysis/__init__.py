@@ -1,0 +1,46 @@
+"""Analysis of runs.
+
+* :mod:`~hybridrill.analysis.phases`: a component's own mode trace (its phases), time in each
+  mode, dwell statistics, the transition-count matrix, stick onsets and their period; works on a
+  run's :class:`~hybridrill.trace.ModeTrace` or on the segments of a ``--json`` document.
+* :mod:`~hybridrill.analysis.metrics`: drillstring stick-slip metrics over a time window, from
+  the bit's phases and the run's signals, and the classification of a run.
+* :mod:`~hybridrill.analysis.compare`: two runs side by side (a controller off against on).
+* :mod:`~hybridrill.analysis.document`: the same, for runs saved by ``hybridrill run --json``.
+"""
+
+from .compare import compare_runs, first_divergence, metric_differences
+from .document import analyze_document, compare_documents, load_run_document
+from .metrics import (
+    CLASSES,
+    classify,
+    default_window,
+    drillstring_metrics,
+    model_metrics,
+)
+from .phases import (
+    Phase,
+    component_phases,
+    phases_from_segments,
+    stick_onsets,
+    trace_statistics,
+)
+
+__all__ = [
+    "analyze_document",
+    "compare_documents",
+    "first_divergence",
+    "load_run_document",
+    "metric_differences",
+    "CLASSES",
+    "Phase",
+    "classify",
+    "compare_runs",
+    "component_phases",
+    "default_window",
+    "drillstring_metrics",
+    "model_metrics",
+    "phases_from_segments",
+    "stick_onsets",
+    "trace_statistics",
+]

@@ -1,0 +1,208 @@
+"""Drillstring stick-slip metrics of a run, and its classification."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..result import Result
+from ..signals import signals
+from .phases import component_phases, stick_onsets, trace_statistics
+
+__all__ = [
+    "CLASSES",
+    "STEADY_SEVERITY",
+    "PERIODIC_CV",
+    "default_window",
+    "drillstring_metrics",
+    "classify",
+    "model_metrics",
+]
+
+CLASSES = ("steady_slip", "stick_slip", "stuck", "irregular", "unfinished")
+"""The classes of a run (see :func:`classify`)."""
+
+STEADY_SEVERITY = 0.05
+"""Largest severity of a run classified ``steady_slip``."""
+
+PERIODIC_CV = 0.05
+"""Largest coefficient of variation of the stick-onset intervals of a ``stick_slip`` run."""
+
+
+def default_window(result: Result) -> tuple[float, float]:
+    """The second half of the run."""
+    return (0.5 * (result.t_start + result.t_final), result.t_final)
+
+
+def _extremes_and_mean(values: np.ndarray, times: np.ndarray) -> tuple[float, float, float]:
+    mean = float(np.trapezoid(values, times) / (times[-1] - times[0]))
+    return float(values.max()), float(values.min()), mean
+
+
+def _fluctuation(values: np.ndarray, times: np.ndarray) -> float | None:
+    high, low, mean = _extremes_and_mean(values, times)
+    return (high - low) / abs(mean) if mean != 0 else None
+
+
+def drillstring_metrics(
+    result: Result,
+    window: tuple[float, float] | None = None,
+    *,
+    bit: str = "bit",
+    speed: str = "omega_b",
+    surface_speed: str | None = None,
+    torques: Mapping[str, str] | None = None,
+    aliases: Mapping[str, str] | None = None,
+    samples: int = 20001,
+) -> dict:
+    """Stick-slip metrics of a run over a time window, from the bit's phases and signals.
+
+    Parameters
+    ----------
+    result : Result
+        A run of a model with a Karnopp ``bit`` component (modes ``stick``, ``transition``,
+        ``slip``) that kept its dense output.
+    window : (float, float), optional
+        ``(T0, T1)``; default :func:`default_window`.
+    bit : str
+        The bit component.
+    speed : str
+        The bit speed signal (a state, an output, or an alias in ``aliases``).
+    surface_speed : str, optional
+        The surface (rotary table) speed, for the bit-to-surface speed ratio.
+    torques : mapping, optional
+        ``{name: signal}`` of torques whose fluctuation to report (``torque_fluctuation_NAME``).
+    aliases : mapping, optional
+        The model's ``[outputs]``.
+    samples : int
+        Uniform samples of the window for extremes, means and fluctuations (the solver's steps
+        in the window are added to them).
+
+    Returns
+    -------
+    dict
+        ``window``; ``stick_slip`` (the bit enters ``stick`` at least once in the window),
+        ``stick_fraction`` (fraction of the window in ``stick``), ``n_stick_phases`` (stick
+        onsets in the window), ``period`` (mean time between them; ``None`` if fewer than two)
+        and ``period_cv`` (their coefficient of variation); ``bit_speed_max``,
+        ``bit_speed_min``, ``bit_speed_mean``, ``severity`` (``(max - min)/(2*mean)``);
+        ``speed_ratio`` (``bit_speed_max`` over the mean surface speed), and
+        ``torque_fluctuation_NAME`` (``(max - min)/|mean|``) for each of ``torques``.
+    """
+    t0, t1 = default_window(result) if window is None else window
+    t0, t1 = max(t0, result.t_start), min(t1, result.t_final)
+    if not t1 > t0:
+        raise ValueError(f"the window [{t0:g}, {t1:g}] holds no part of the run")
+    phases = component_phases(result.trace, bit)
+    stats = trace_statistics(phases, (t0, t1))
+    onsets = stats["stick_onsets"]
+    steps = result.t[(result.t >= t0) & (result.t <= t1)]
+    times = np.union1d(np.linspace(t0, t1, samples), steps)
+    names = [speed, *([surface_speed] if surface_speed else []), *(torques or {}).values()]
+    values = signals(result, list(dict.fromkeys(names)), times, aliases)
+    high, low, mean = _extremes_and_mean(values[speed], times)
+    metrics = {
+        "window": [float(t0), float(t1)],
+        "stick_slip": bool(onsets),
+        "stick_fraction": stats["fraction_in_mode"].get("stick", 0.0),
+        "n_stick_phases": len(onsets),
+        "period": stats["period"]["mean"] if stats["period"] else None,
+        "period_cv": stats["period"]["cv"] if stats["period"] else None,
+        "bit_speed_max": high,
+        "bit_speed_min": low,
+        "bit_speed_mean": mean,
+        "severity": (high - low) / (2 * mean) if mean != 0 else None,
+    }
+    if surface_speed:
+        _, _, surface = _extremes_and_mean(values[surface_speed], times)
+        metrics["speed_ratio"] = high / surface if surface != 0 else None
+    for name, signal in (torques or {}).items():
+        metrics[f"torque_fluctuation_{name}"] = _fluctuation(values[signal], times)
+    return metrics
+
+
+def classify(result: Result, metrics: Mapping) -> str:
+    """The class of a run, one of :data:`CLASSES`:
+
+    * ``unfinished``: the run stopped early (status ``zeno`` or ``failed``), or has no metrics;
+    * ``stuck``: the bit is in ``stick`` for the whole window;
+    * ``stick_slip``: the bit enters ``stick`` in the window, at regular intervals (coefficient
+      of variation at most :data:`PERIODIC_CV`, or a single onset);
+    * ``steady_slip``: the bit never sticks in the window and its speed varies by at most
+      :data:`STEADY_SEVERITY` of its mean (``severity``);
+    * ``irregular``: anything else (sticking at irregular intervals, or large oscillations
+      without sticking).
+    """
+    if result.status != "completed" or not metrics:
+        return "unfinished"
+    if metrics["stick_fraction"] >= 1.0 - 1e-12:
+        return "stuck"
+    if metrics["n_stick_phases"] >= 1:
+        cv = metrics["period_cv"]
+        return "stick_slip" if cv is None or cv <= PERIODIC_CV else "irregular"
+    if metrics["stick_fraction"] == 0.0 and metrics["severity"] is not None:
+        return "steady_slip" if metrics["severity"] <= STEADY_SEVERITY else "irregular"
+    return "irregular"
+
+
+def model_metrics(model, result: Result, window: tuple[float, float] | None = None) -> dict:
+    """:func:`drillstring_metrics` and the ``classification`` for a model with a Karnopp ``bit``
+    component, else ``{}``.
+
+    The signals are the model's aliases ``omega_b``, ``omega_r``, ``T_b`` and ``u`` where it has
+    them, else ``bit.omega``, ``table.omega``, ``bit.T_b`` and ``pid.torque`` where they exist.
+    Runs that kept no dense output, or whose window holds no part of the run, give ``{}``.
+    """
+    automaton = model.automaton
+    if "bit" not in automaton.components or "bit.omega" not in automaton.states:
+        return {}
+    if any(piece.sol is None for piece in result.trajectory.pieces):
+        return {}
+    known = {*model.outputs, *automaton.states, *automaton.output_names}
+
+    def pick(alias: str, flat: str) -> str | None:
+        return alias if alias in model.outputs else flat if flat in known else None
+
+    surface = pick("omega_r", "table.omega")
+    torques = {
+        n: s
+        for n, s in (("T_b", pick("T_b", "bit.T_b")), ("u", pick("u", "pid.torque")))
+        if s is not None
+    }
+    try:
+        metrics = drillstring_metrics(
+            result,
+            window,
+            speed=pick("omega_b", "bit.omega"),
+            surface_speed=surface,
+            torques=torques,
+            aliases=model.outputs,
+        )
+    except ValueError:  # the window holds no part of the run
+        return {}
+    metrics["classification"] = classify(result, metrics)
+    metrics["return_map"] = return_map(result, (metrics["window"][0], metrics["window"][1]))
+    return metrics
+
+
+def return_map(result: Result, window: tuple[float, float], bit: str = "bit") -> dict | None:
+    """The limit-cycle return map at stick onset: the state at each stick onset in the window,
+    and how much it still changes from one onset to the next (relative to its size)."""
+    phases = component_phases(result.trace, bit)
+    onsets = [t for t in stick_onsets(phases) if window[0] <= t <= window[1]]
+    if len(onsets) < 2:
+        return None
+    at = {s.t_start: s.x_start for s in result.trace}
+    points = np.array([at[t] for t in onsets if t in at])
+    # angles grow without bound; the return map compares the other states
+    keep = [i for i, name in enumerate(result.states) if not name.endswith("phi")]
+    points = points[:, keep]
+    changes = np.linalg.norm(np.diff(points, axis=0), axis=1) / max(
+        float(np.linalg.norm(points, axis=1).max()), 1e-300
+    )
+    return {
+        "n_points": int(len(points)),
+        "last_change": float(changes[-1]),
+        "converged": bool(changes[-1] < 1e-3),
+    }
