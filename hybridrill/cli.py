@@ -7,6 +7,9 @@
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
     hybridrill analyze RESULT.json [OTHER.json] [--window T0:T1] [--json]
+    hybridrill sweep MODEL.toml --grid NAME=A:B:N [--grid ...] [--set NAME=VALUE]... [--t-end T]
+                     [--window T0:T1] [--jobs N] [--scheduler ADDRESS] --out results.csv
+                     [--plot map.png]
     hybridrill reproduce [--out DIR]
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
@@ -121,6 +124,32 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--window", type=_window, metavar="T0:T1", help="restrict to a window")
     analyze.add_argument("--json", action="store_true", help="print the analysis as JSON")
     analyze.set_defaults(handler=_analyze)
+
+    sweep = commands.add_parser("sweep", help="run a model over a parameter grid")
+    sweep.add_argument("model", help="the model file (TOML)")
+    sweep.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="NAME=A:B:N",
+        help="a parameter and N evenly spaced values from A to B (repeatable)",
+    )
+    sweep.add_argument(
+        "--set",
+        dest="assignments",
+        action="append",
+        type=_assignment,
+        default=[],
+        metavar="NAME=VALUE",
+        help="fix a parameter for every point (repeatable)",
+    )
+    sweep.add_argument("--t-end", type=float, help="end time (default: the file's)")
+    sweep.add_argument("--window", type=_window, metavar="T0:T1", help="metrics window")
+    sweep.add_argument("--jobs", type=int, default=1, help="local processes (default 1)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler")
+    sweep.add_argument("--out", required=True, help="the results CSV (resumed if it exists)")
+    sweep.add_argument("--plot", metavar="PNG", help="draw the stability map of the results")
+    sweep.set_defaults(handler=_sweep)
 
     reproduce = commands.add_parser(
         "reproduce", help="reproduce every case and figure of Navarro-Lopez & Suarez (2004)"
@@ -272,6 +301,34 @@ def _analyze(args) -> int:
     metrics = report["metrics"]
     if metrics:
         print("metrics: " + ", ".join(f"{k} = {v}" for k, v in metrics.items()))
+    return EXIT_OK
+
+
+def _sweep(args) -> int:
+    from tqdm import tqdm
+
+    from .sweep import Sweep, parse_grid
+
+    model = load_model(args.model)
+    if args.jobs < 1:
+        raise ModelError("--jobs must be at least 1")
+    sweep = Sweep(
+        args.model,
+        [parse_grid(g) for g in args.grid],
+        args.out,
+        fixed=_parameters(model, args.assignments),
+        t_end=args.t_end,
+        window=args.window,
+    )
+    pending, total = len(sweep.pending()), len(sweep.points())
+    with tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr) as bar:
+        ran, _ = sweep.run(args.jobs, args.scheduler, lambda done, _: bar.update(1))
+    print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
+    if args.plot:
+        from .plotting import stability_map
+
+        stability_map(args.out, args.plot, model=model)
+        print(f"wrote {args.plot}")
     return EXIT_OK
 
 

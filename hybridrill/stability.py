@@ -14,6 +14,7 @@ Remember that stick-slip can coexist with a locally stable steady slip (the pape
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -25,7 +26,14 @@ from .automaton import Automaton
 from .errors import ModelError
 from .symbolic import t as TIME
 
-__all__ = ["SteadySlip", "steady_slip", "hopf_boundary", "bit_only_boundary"]
+__all__ = [
+    "SteadySlip",
+    "Linearisation",
+    "linearisation",
+    "steady_slip",
+    "hopf_boundary",
+    "bit_only_boundary",
+]
 
 
 @dataclass(frozen=True)
@@ -76,6 +84,100 @@ def _slip_mode(automaton: Automaton, choices: Mapping[str, str]) -> Hashable:
     return tuple(key)
 
 
+class Linearisation:
+    """The slip-mode flow of a drillstring in autonomous coordinates, compiled once.
+
+    Build it with :func:`linearisation` (cached per automaton and options); :meth:`at` gives the
+    steady slip for parameter values.
+    """
+
+    def __init__(self, automaton: Automaton, angles, reference: str, modes: Mapping[str, str]):
+        self.automaton = automaton
+        self.key = _slip_mode(automaton, {"bit": "slip", "pid": "linear", **modes})
+        symbols = automaton.symbols
+        self.reference = reference
+        Omega = symbols[reference]
+        angles = [s for s in automaton.states if s.endswith(".phi")] if angles is None else angles
+        lags = {a: sp.Symbol(f"e({a})") for a in angles}
+        shift = {symbols[a]: Omega * TIME - lags[a] for a in angles}
+        flow = automaton.mode(self.key).flow
+        others = [s for s in automaton.states if s not in lags]
+        rates = [Omega - flow[a] for a in angles]  # e' = Omega - phi'
+        rates += [flow[s] for s in others]
+        rates = [sp.expand(r.xreplace(shift)) for r in rates]
+        if any(r.has(TIME) for r in rates):
+            raise ModelError(
+                "the slip-mode flow still depends on t after writing the angles as Omega*t - e; "
+                "steady slip is not an equilibrium of this model"
+            )
+        # steady slip turns at Omega > 0: the branches of sign/Abs of the speeds are known
+        rates = [_at_positive_speed(r) for r in rates]
+        params = list(automaton.parameter_symbols)
+        variables = [*lags.values(), *(symbols[s] for s in others)]
+        self.names = (*(f"e({a})" for a in lags), *others)
+        self._rates = sp.lambdify([variables, params], rates, modules="math")
+        jacobian = sp.Matrix(rates).jacobian(variables).tolist()
+        self._jacobian = sp.lambdify([variables, params], jacobian, modules="math")
+        # steady slip: every speed is Omega; the rest of the flow, solved for the lags and the
+        # other states, is linear in them for spring-damper strings and a PID
+        speeds = {symbols[s]: Omega for s in others if s.endswith(".omega")}
+        self._speeds = [i for i, s in enumerate(others, start=len(lags)) if s.endswith(".omega")]
+        unknowns = [v for v in variables if v not in speeds]
+        self._unknowns = [variables.index(v) for v in unknowns]
+        equations = [r.xreplace(speeds) for r in rates[len(lags) :]]
+        self._A = self._b = None
+        try:
+            A, b = sp.linear_eq_to_matrix(equations, unknowns)
+            if not (A.has(*unknowns) or b.has(*unknowns)):
+                self._A = sp.lambdify([params], A.tolist(), modules="math")
+                self._b = sp.lambdify([params], list(b), modules="math")
+        except (sp.polys.polyerrors.PolynomialError, ValueError):
+            pass
+        self._residual = sp.lambdify([unknowns, params], equations, modules="math")
+
+    def at(self, values: Mapping[str, float]) -> SteadySlip:
+        """The steady slip and its eigenvalues for parameter ``values`` (all of them)."""
+        p = [float(values[n]) for n in self.automaton.parameters]
+        point = np.zeros(len(self.names))
+        point[self._speeds] = float(values[self.reference])
+        if self._A is not None:
+            A, b = np.array(self._A(p), float), np.array(self._b(p), float)
+            point[self._unknowns] = np.linalg.lstsq(A, b, rcond=None)[0]
+        else:
+            solution, _, ok, message = fsolve(
+                lambda u: self._residual(u, p), np.zeros(len(self._unknowns)), full_output=True
+            )
+            if ok != 1:
+                raise ModelError(f"no steady-slip equilibrium found: {message}")
+            point[self._unknowns] = solution
+        if np.max(np.abs(self._rates(point, p))) > 1e-8 * max(1.0, np.abs(point).max()):
+            raise ModelError("no steady-slip equilibrium found")
+        matrix = np.array(self._jacobian(point, p), dtype=float)
+        return SteadySlip(self.key, self.names, point, matrix, np.linalg.eigvals(matrix))
+
+
+_LINEARISATIONS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def linearisation(
+    automaton: Automaton,
+    *,
+    angles: Sequence[str] | None = None,
+    reference: str = "Omega",
+    modes: Mapping[str, str] | None = None,
+) -> Linearisation:
+    """The :class:`Linearisation` of a drillstring automaton, built once and cached."""
+    key = (
+        tuple(angles) if angles is not None else None,
+        reference,
+        tuple(sorted((modes or {}).items())),
+    )
+    cache = _LINEARISATIONS.setdefault(automaton, {})
+    if key not in cache:
+        cache[key] = Linearisation(automaton, angles, reference, modes or {})
+    return cache[key]
+
+
 def steady_slip(
     automaton: Automaton,
     parameters: Mapping[str, float] | None = None,
@@ -109,60 +211,11 @@ def steady_slip(
     ModelError
         If the flow does not become autonomous, or no equilibrium is found.
     """
-    choices = {"bit": "slip", "pid": "linear", **(modes or {})}
-    key = _slip_mode(automaton, choices)
-    values = {**automaton.parameters, **(parameters or {})}
-    symbols = automaton.symbols
-    Omega = symbols[reference]
-    angles = [s for s in automaton.states if s.endswith(".phi")] if angles is None else angles
-    lags = {a: sp.Symbol(f"e({a})") for a in angles}
-    shift = {symbols[a]: Omega * TIME - lags[a] for a in angles}
-    flow = automaton.mode(key).flow
-    others = [s for s in automaton.states if s not in lags]
-    rates = [Omega - flow[a] for a in angles]  # e' = Omega - phi'
-    rates += [flow[s] for s in others]
-    rates = [sp.expand(r.xreplace(shift)) for r in rates]
-    if any(r.has(TIME) for r in rates):
-        raise ModelError(
-            "the slip-mode flow still depends on t after writing the angles as Omega*t - e; "
-            "steady slip is not an equilibrium of this model"
-        )
-    numbers = {symbols[n]: float(v) for n, v in values.items()}
-    # steady slip turns at Omega: |omega| > 0, so the branches of sign/Abs in it are known
-    rates = [_at_positive_speed(r.xreplace(numbers)) for r in rates]
-    variables = [*lags.values(), *(symbols[s] for s in others)]
-    jac = sp.Matrix(rates).jacobian(variables)
-    J = sp.lambdify([variables], jac.tolist(), modules="math")
-    point = _equilibrium(rates, lags, others, symbols, float(values[reference]))
-    f = sp.lambdify([variables], rates, modules="math")
-    if np.max(np.abs(f(point))) > 1e-8:
-        raise ModelError("no steady-slip equilibrium found")
-    matrix = np.array(J(point), dtype=float)
-    names = (*(f"e({a})" for a in lags), *others)
-    return SteadySlip(key, names, point, matrix, np.linalg.eigvals(matrix))
-
-
-def _equilibrium(rates, lags, others, symbols, speed: float) -> np.ndarray:
-    """Steady slip: every speed is ``speed``; solve the rest of the flow for the lags and the
-    other states (exactly when it is linear in them, as for a spring-damper string and a PID)."""
-    speeds = {symbols[s]: speed for s in others if s.endswith(".omega")}
-    unknowns = [*lags.values(), *(symbols[s] for s in others if s not in _names(speeds))]
-    equations = [r.xreplace(speeds) for r in rates[len(lags) :]]
-    try:
-        A, b = sp.linear_eq_to_matrix(equations, unknowns)
-        solution = np.linalg.lstsq(np.array(A, float), np.array(b, float).ravel(), rcond=None)[0]
-    except (sp.polys.polyerrors.PolynomialError, ValueError, TypeError):
-        f = sp.lambdify([unknowns], equations, modules="math")
-        solution, _, ok, message = fsolve(f, np.zeros(len(unknowns)), full_output=True)
-        if ok != 1:
-            raise ModelError(f"no steady-slip equilibrium found: {message}") from None
-    values = dict(zip(unknowns, solution))
-    values.update(speeds)
-    return np.array([values[v] for v in [*lags.values(), *(symbols[s] for s in others)]])
-
-
-def _names(symbols) -> set[str]:
-    return {s.name for s in symbols}
+    lin = linearisation(automaton, angles=angles, reference=reference, modes=modes)
+    unknown = set(parameters or {}) - set(automaton.parameters)
+    if unknown:
+        raise ModelError(f"unknown parameter(s) {', '.join(sorted(unknown))}")
+    return lin.at({**automaton.parameters, **(parameters or {})})
 
 
 def _at_positive_speed(expr: sp.Expr) -> sp.Expr:

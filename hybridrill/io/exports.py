@@ -1,0 +1,1050 @@
+"""Exports of a model: Graphviz DOT, SpaceEx XML and LaTeX.
+
+Three text formats, one function each, and :func:`export`, which picks one for a
+:class:`~hybridrill.model.Model` (the ``hybridrill export`` command):
+
+* **DOT** (:func:`to_dot`, :func:`port_graph_dot`): the automaton with one node per mode and one
+  arrow per edge, labelled with the edge's name, guard, direction, condition, priority and
+  reset; and the port graph, one record node per component (inputs on the left, outputs on the
+  right) and one arrow per connection. For a model of components :func:`export` writes both in
+  one ``digraph``, as the clusters ``cluster_automaton`` and ``cluster_ports``.
+* **SpaceEx** (:func:`to_spaceex`, read back by :func:`from_spaceex`): the automaton in the
+  SpaceEx model format (``sspaceex`` XML), a base component and a network component ``system``
+  that binds the parameters to their default values. SpaceEx can express only polynomial
+  arithmetic here; anything else is refused with a :class:`~hybridrill.errors.ModelError` that
+  names the mode (or edge), the state and the function.
+* **LaTeX** (:func:`to_latex`): a standalone document (``amsmath``) listing each mode's flows
+  ``\\dot{x} = ...`` and invariant, and each edge's guard, direction, condition and reset.
+
+A :class:`~hybridrill.HybridAutomaton` is exported whole. A
+:class:`~hybridrill.graph.FlatAutomaton` builds its product modes lazily; only the modes
+reachable from the initial mode by following edges (breadth-first, :func:`reachable`) are
+exported, never the whole product.
+
+Names. DOT and SpaceEx need identifiers, and the names of a flattened automaton have dots
+(``bit.omega``). :func:`safe_name` writes each ``.`` as ``__`` (``bit.omega`` ->
+``bit__omega``) and :func:`original_name` reverses it; an edge label also writes ``->`` as
+``___`` (:func:`safe_label`). A mode of a flattened automaton, a tuple of component modes, is
+named by joining them with ``__`` (:func:`mode_name`). A name that would not come back
+unchanged (one that contains ``__`` itself, or ends in ``_`` before a dot) is refused.
+
+Examples
+--------
+>>> from hybridrill import Edge, HybridAutomaton, Mode
+>>> ball = HybridAutomaton(["h", "v"], [Mode("fall", {"h": "v", "v": "-g"})],
+...                        [Edge("fall", "fall", "h", "falling", reset={"v": "-e*v"})],
+...                        parameters={"g": 9.81, "e": 0.8})
+>>> back = from_spaceex(to_spaceex(ball))
+>>> back.locations["fall"].flow
+{'h': v, 'v': -g}
+>>> edge = back.transitions[0]
+>>> edge.label, edge.guard, edge.direction, edge.reset
+('fall->fall', h, 'falling', {'v': -e*v})
+"""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+from collections import deque
+from collections.abc import Hashable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import sympy as sp
+from sympy.printing.precedence import precedence
+from sympy.printing.str import StrPrinter
+
+from ..automaton import Automaton, Edge, HybridAutomaton
+from ..errors import ModelError
+from ..symbolic import t as TIME
+from ..trace import mode_text
+from .expressions import is_valid_identifier, parse_expression
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..graph import PortGraph
+    from ..model import Model
+
+__all__ = [
+    "FORMATS",
+    "MAX_MODES",
+    "SPACEEX_NAMESPACE",
+    "export",
+    "reachable",
+    "safe_name",
+    "original_name",
+    "safe_label",
+    "original_label",
+    "mode_name",
+    "to_dot",
+    "port_graph_dot",
+    "to_spaceex",
+    "from_spaceex",
+    "to_latex",
+    "SpaceExModel",
+    "SpaceExLocation",
+    "SpaceExTransition",
+]
+
+FORMATS: tuple[str, ...] = ("dot", "spaceex", "latex")
+"""The export formats, as ``hybridrill export --format`` names them."""
+
+MAX_MODES = 10_000
+"""Most modes of a flattened automaton an export visits; beyond, it is refused."""
+
+SPACEEX_NAMESPACE = "http://www-verimag.imag.fr/xml-namespaces/sspaceex"
+"""The XML namespace of SpaceEx model files."""
+
+DIRECTION_TEXT: Mapping[str, str] = {
+    "rising": "from negative to positive",
+    "falling": "from positive to negative",
+    "either": "in either direction",
+}
+_SPACEEX_CROSSING = {"rising": ">=", "falling": "<=", "either": "=="}
+_SPACEEX_DIRECTION = {op: direction for direction, op in _SPACEEX_CROSSING.items()}
+
+
+# -- the model as a whole ----------------------------------------------------------------------
+def export(model: Model, fmt: str) -> str:
+    """The text of ``model`` in format ``fmt``, as ``hybridrill export`` writes it.
+
+    Parameters
+    ----------
+    model : Model
+        A model read from a file (:func:`~hybridrill.io.modelfile.load_model`).
+    fmt : {"dot", "spaceex", "latex"}
+        ``dot``: the automaton and, for a model of components, the port graph, as two clusters
+        of one digraph; ``spaceex``: :func:`to_spaceex`; ``latex``: :func:`to_latex`.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ModelError
+        For an unknown format, or a model the format cannot express; the message names the
+        model file.
+    """
+    if fmt not in FORMATS:
+        raise ModelError(f"unknown export format {fmt!r}; expected one of: {', '.join(FORMATS)}")
+    try:
+        if fmt == "dot":
+            if model.graph is None:
+                return to_dot(model.automaton)
+            return _combined_dot(model.name, model.automaton, model.graph)
+        if fmt == "spaceex":
+            return to_spaceex(model.automaton, t_start=model.t_start)
+        return to_latex(model.automaton)
+    except ModelError as exc:
+        raise exc.located(file=model.source) from None
+
+
+def reachable(automaton: Automaton) -> tuple[tuple[Hashable, ...], tuple[Edge, ...]]:
+    """The modes and edges an export shows.
+
+    Every mode and edge of a :class:`~hybridrill.HybridAutomaton`; for any other automaton (a
+    flattened port graph), the modes reachable from the initial mode by following edges,
+    breadth-first, and the edges leaving them.
+
+    Raises
+    ------
+    ModelError
+        If more than :data:`MAX_MODES` modes are reachable.
+    """
+    if isinstance(automaton, HybridAutomaton):
+        return tuple(automaton.modes), automaton.edges
+    modes: list[Hashable] = [automaton.initial_mode]
+    seen = {automaton.initial_mode}
+    edges: list[Edge] = []
+    queue = deque(modes)
+    while queue:
+        for edge in automaton.edges_from(queue.popleft()):
+            edges.append(edge)
+            if edge.target not in seen:
+                if len(modes) >= MAX_MODES:
+                    raise ModelError(
+                        f"more than {MAX_MODES} modes of {automaton.name!r} are reachable; "
+                        "too many to export"
+                    )
+                seen.add(edge.target)
+                modes.append(edge.target)
+                queue.append(edge.target)
+    return tuple(modes), tuple(edges)
+
+
+# -- names -------------------------------------------------------------------------------------
+def safe_name(name: str) -> str:
+    """The identifier of a state or parameter name: each ``.`` written as ``__``.
+
+    >>> safe_name("bit.omega"), original_name("bit__omega")
+    ('bit__omega', 'bit.omega')
+    """
+    return name.replace(".", "__")
+
+
+def original_name(safe: str) -> str:
+    """The name :func:`safe_name` made ``safe`` from: each ``__`` read as ``.``."""
+    return safe.replace("__", ".")
+
+
+def safe_label(label: str) -> str:
+    """The identifier of an edge label: ``->`` written as ``___``, then ``.`` as ``__``.
+
+    >>> safe_label("bit.stick->transition")
+    'bit__stick___transition'
+    """
+    return safe_name(label.replace("->", "___"))
+
+
+def original_label(safe: str) -> str:
+    """The label :func:`safe_label` made ``safe`` from."""
+    return original_name(safe.replace("___", "->"))
+
+
+def mode_name(automaton: Automaton, key: Hashable) -> str:
+    """The name of mode ``key`` in DOT and SpaceEx: the mode's own name, or, for a mode of a
+    flattened automaton (a tuple of component modes), the component modes joined by ``__``
+    (``("run", "linear", "stick")`` -> ``run__linear__stick``)."""
+    if isinstance(key, tuple):
+        return "__".join(str(part) for part in key)
+    return str(key)
+
+
+def _mode_names(automaton: Automaton, modes: Sequence[Hashable], spaceex: bool) -> dict:
+    """``{key: name}`` for ``modes``, checked to be distinct and to split back into the key;
+    for SpaceEx also identifiers."""
+    names = {}
+    for key in modes:
+        name = mode_name(automaton, key)
+        if isinstance(key, tuple) and name.split("__") != list(key):
+            raise ModelError(
+                f"mode {_mode_title(automaton, key)!r} cannot be named reversibly: a component "
+                f"mode name contains '__' or ends in '_' (the name would be {name!r})"
+            )
+        if spaceex and not is_valid_identifier(name):
+            raise ModelError(f"mode name {name!r} is not an identifier, as SpaceEx needs")
+        names[key] = name
+    return names
+
+
+def _safe_names(automaton: Automaton, names: Sequence[str], kind: str) -> dict[str, str]:
+    """``{name: safe name}``, checked to be reversible identifiers."""
+    safe = {}
+    for name in names:
+        mapped = safe_name(name)
+        if original_name(mapped) != name or not is_valid_identifier(mapped):
+            raise ModelError(
+                f"{kind} {name!r} of {automaton.name!r} cannot be written as an identifier "
+                f"reversibly ({mapped!r}): a name may not contain '__' or end in '_' before '.'"
+            )
+        safe[name] = mapped
+    return safe
+
+
+def _mode_title(automaton: Automaton, key: Hashable) -> str:
+    """A mode as people read it: ``stick``, or ``pid=high;bit=stick`` (see
+    :func:`hybridrill.trace.mode_text`)."""
+    return mode_text(automaton.mode_label(key))
+
+
+# -- DOT ---------------------------------------------------------------------------------------
+def _quote(text: str) -> str:
+    """A DOT double-quoted string; line breaks become ``\\n``."""
+    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+    return f'"{escaped}"'
+
+
+def _edge_text(edge: Edge) -> str:
+    """An edge's DOT label: name, crossing, condition, priority, reset, one per line."""
+    lines = [edge.label, f"{sp.sstr(edge.guard)} crosses 0 ({edge.direction})"]
+    if edge.condition is not None:
+        lines.append(f"if {sp.sstr(edge.condition)}")
+    if edge.priority:
+        lines.append(f"priority {edge.priority}")
+    lines.extend(f"{state} := {sp.sstr(value)}" for state, value in edge.reset.items())
+    return "\n".join(lines)
+
+
+def _automaton_statements(automaton: Automaton, prefix: str = "") -> list[str]:
+    """The DOT statements of the mode graph, node ids prefixed by ``prefix``."""
+    modes, edges = reachable(automaton)
+    ids = {key: _quote(prefix + name) for key, name in _mode_names(automaton, modes, False).items()}
+    start = _quote(f"{prefix}initial mode")
+    lines = [f'  {start} [shape=point, label=""];']
+    for key in modes:
+        title = _mode_title(automaton, key).replace(";", "\n")
+        lines.append(f"  {ids[key]} [label={_quote(title)}];")
+    lines.append(f"  {start} -> {ids[automaton.initial_mode]};")
+    for edge in edges:
+        lines.append(
+            f"  {ids[edge.source]} -> {ids[edge.target]} [label={_quote(_edge_text(edge))}];"
+        )
+    return lines
+
+
+def to_dot(automaton: Automaton) -> str:
+    """The automaton as a Graphviz digraph: a node per mode, an arrow per edge.
+
+    Node ids are :func:`mode_name`; node labels are the mode (for a flattened automaton one
+    ``component=mode`` line per component with more than one mode); an arrow's label gives the
+    edge's name, ``guard crosses 0 (direction)``, ``if condition``, the priority if not 0, and
+    one ``state := value`` line per reset. A point node ``"initial mode"`` points at the initial
+    mode. A flattened automaton shows the modes reachable from its initial mode
+    (:func:`reachable`).
+
+    Returns
+    -------
+    str
+        DOT text (``dot -Tsvg``).
+    """
+    head = [
+        f"digraph {_quote(automaton.name)} {{",
+        "  rankdir=LR;",
+        "  node [shape=box, style=rounded];",
+    ]
+    return "\n".join([*head, *_automaton_statements(automaton), "}"]) + "\n"
+
+
+def _record(name: str, subsystem, drivers: set[str]) -> str:
+    """The record label of a component: inputs | name (type) | outputs."""
+    inputs = []
+    for port in subsystem.inputs.values():
+        text = port.name
+        if port.name not in drivers and port.default is not None:
+            text += f" = {port.default:g}"
+        inputs.append(f"<in_{port.name}> {text}")
+    outputs = [f"<out_{port.name}> {port.name}" for port in subsystem.outputs.values()]
+    fields = [f"{{{'|'.join(inputs)}}}"] if inputs else []
+    fields.append(f"{name}\\n({subsystem.type_name})")
+    if outputs:
+        fields.append(f"{{{'|'.join(outputs)}}}")
+    label = " | ".join(fields).replace('"', '\\"')
+    return f'"{label}"'
+
+
+def _graph_statements(graph: PortGraph, prefix: str = "") -> list[str]:
+    """The DOT statements of the port graph, node ids prefixed by ``prefix``."""
+    lines = []
+    for name, subsystem in graph.components.items():
+        driven = {
+            target.split(".")[1] for _, target in graph.connections if target.startswith(f"{name}.")
+        }
+        lines.append(f"  {_quote(prefix + name)} [label={_record(name, subsystem, driven)}];")
+    for source, target in graph.connections:
+        (c_out, p_out), (c_in, p_in) = source.split("."), target.split(".")
+        kind = graph.components[c_out].outputs[p_out].kind
+        lines.append(
+            f"  {_quote(prefix + c_out)}:{_quote('out_' + p_out)} -> "
+            f"{_quote(prefix + c_in)}:{_quote('in_' + p_in)} [label={_quote(kind)}];"
+        )
+    return lines
+
+
+def port_graph_dot(graph: PortGraph) -> str:
+    """The port graph as a Graphviz digraph.
+
+    One record node per component (id: the component's name), its inputs on the left (ports
+    ``in_NAME``; an undriven input shows its default), its name and type in the middle, its
+    outputs on the right (ports ``out_NAME``); one arrow per connection, from the output port
+    to the input port, labelled with the kind of signal.
+
+    Returns
+    -------
+    str
+        DOT text.
+    """
+    head = [f"digraph {_quote(graph.name)} {{", "  rankdir=LR;", "  node [shape=record];"]
+    return "\n".join([*head, *_graph_statements(graph), "}"]) + "\n"
+
+
+def _combined_dot(name: str, automaton: Automaton, graph: PortGraph) -> str:
+    """Both graphs of a model of components, as two clusters of one digraph; node ids are
+    prefixed ``mode.`` and ``component.``."""
+    lines = [
+        f"digraph {_quote(name)} {{",
+        "  rankdir=LR;",
+        '  subgraph "cluster_automaton" {',
+        f"    label={_quote('flattened automaton: the modes reachable from the initial mode')};",
+        "    node [shape=box, style=rounded];",
+        *("  " + line for line in _automaton_statements(automaton, "mode.")),
+        "  }",
+        '  subgraph "cluster_ports" {',
+        f"    label={_quote('port graph')};",
+        "    node [shape=record];",
+        *("  " + line for line in _graph_statements(graph, "component.")),
+        "  }",
+        "}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+# -- SpaceEx: writing --------------------------------------------------------------------------
+_POLYNOMIAL = (sp.Add, sp.Mul, sp.Symbol, sp.Number, sp.NumberSymbol)
+
+
+class _SpaceExPrinter(StrPrinter):
+    """sympy's string printer with SpaceEx names, powers written ``^`` and floats written
+    exactly (``repr``)."""
+
+    def __init__(self, names: Mapping[str, str]):
+        super().__init__()
+        self._names = names
+
+    def _print_Symbol(self, expr: sp.Symbol) -> str:
+        return self._names[expr.name]
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return repr(float(expr))
+
+    def _print_Pi(self, expr: sp.Expr) -> str:
+        return repr(float(expr))
+
+    _print_Exp1 = _print_Pi
+
+    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
+        exponent = int(expr.exp)
+        if exponent < 0:
+            return f"1/({self._print(sp.Pow(expr.base, -exponent, evaluate=False))})"
+        base = self.parenthesize(expr.base, precedence(expr), strict=False)
+        return f"{base}^{exponent}"
+
+
+def _offence(expr: sp.Basic) -> str | None:
+    """What in ``expr`` SpaceEx cannot express, or ``None``."""
+    for node in sp.preorder_traversal(expr):
+        if isinstance(node, sp.Pow):
+            if not node.exp.is_Integer:
+                return f"the power {sp.sstr(node)} (a non-integer exponent)"
+        elif not isinstance(node, _POLYNOMIAL):
+            function = getattr(node, "func", type(node))
+            return f"the function {function.__name__} (in {sp.sstr(node)})"
+    return None
+
+
+class _SpaceExWriter:
+    """Expressions and conditions as SpaceEx text, refused where SpaceEx cannot express them."""
+
+    ALLOWED = "numbers, names, + - * / and integer powers"
+    RELATIONS = {
+        sp.StrictLessThan: "<",
+        sp.LessThan: "<=",
+        sp.StrictGreaterThan: ">",
+        sp.GreaterThan: ">=",
+        sp.Equality: "==",
+    }
+
+    def __init__(self, names: Mapping[str, str]):
+        self.printer = _SpaceExPrinter(names)
+
+    def expression(self, expr: sp.Expr, where: str) -> str:
+        offence = _offence(expr)
+        if offence is not None:
+            raise ModelError(
+                f"cannot export to SpaceEx: {where} uses {offence}, which SpaceEx cannot express "
+                f"(the export allows {self.ALLOWED})"
+            )
+        return self.printer.doprint(expr)
+
+    def conjuncts(self, condition: sp.Basic, where: str) -> list[str]:
+        if condition is sp.true:
+            return []
+        if condition is sp.false:
+            return ["false"]
+        parts = condition.args if isinstance(condition, sp.And) else (condition,)
+        atoms = []
+        for part in parts:
+            op = self.RELATIONS.get(type(part))
+            if op is None:
+                name = type(part).__name__
+                raise ModelError(
+                    f"cannot export to SpaceEx: {where} is not a conjunction of comparisons "
+                    f"(it has {name} in {sp.sstr(part)}), which SpaceEx cannot express"
+                )
+            left, right = (self.expression(side, where) for side in part.args)
+            atoms.append(f"{left} {op} {right}")
+        return atoms
+
+
+def _uses_time(automaton: Automaton, modes: Sequence[Hashable], edges: Sequence[Edge]) -> bool:
+    exprs: list[sp.Basic] = []
+    for key in modes:
+        mode = automaton.mode(key)
+        exprs.extend(mode.flow.values())
+        if mode.invariant is not None:
+            exprs.append(mode.invariant)
+    for edge in edges:
+        exprs.extend([edge.guard, *edge.reset.values()])
+        if edge.condition is not None:
+            exprs.append(edge.condition)
+    return any(TIME in e.free_symbols for e in exprs)
+
+
+def _component_id(name: str) -> str:
+    ident = re.sub(r"\W", "_", name)
+    if not re.match(r"[A-Za-z]", ident):
+        ident = f"model_{ident}"
+    return "system_automaton" if ident == "system" else ident
+
+
+def _param(parent: ET.Element, name: str, kind: str) -> None:
+    """A ``<param>``: ``kind`` is ``variable``, ``constant`` or ``label``."""
+    if kind == "label":
+        ET.SubElement(parent, "param", name=name, type="label", local="false")
+        return
+    dynamics = "const" if kind == "constant" else "any"
+    attributes = {"name": name, "type": "real", "local": "false", "d1": "1", "d2": "1"}
+    ET.SubElement(parent, "param", attributes, dynamics=dynamics)
+
+
+def _spaceex_location(parent, writer, automaton, key, ids, names, safe, time) -> None:
+    mode = automaton.mode(key)
+    title = f"mode {_mode_title(automaton, key)!r}"
+    flows = [
+        f"{safe[state]}' == " + writer.expression(value, f"the flow of state {state!r} in {title}")
+        for state, value in mode.flow.items()
+    ]
+    if time:
+        flows.append("t' == 1")
+    invariant = []
+    if mode.invariant is not None:
+        invariant = writer.conjuncts(mode.invariant, f"the invariant of {title}")
+    location = ET.SubElement(parent, "location", id=ids[key], name=names[key])
+    if invariant:
+        ET.SubElement(location, "invariant").text = " & ".join(invariant)
+    if flows:
+        ET.SubElement(location, "flow").text = " & ".join(flows)
+
+
+def _spaceex_transition(parent, writer, edge, ids, labels, safe) -> None:
+    where = f"edge {edge.label!r}"
+    crossing = _SPACEEX_CROSSING[edge.direction]
+    guard = [f"{writer.expression(edge.guard, f'the guard of {where}')} {crossing} 0"]
+    if edge.condition is not None:
+        guard.extend(writer.conjuncts(edge.condition, f"the condition of {where}"))
+    transition = ET.SubElement(
+        parent, "transition", source=ids[edge.source], target=ids[edge.target]
+    )
+    ET.SubElement(transition, "label").text = labels[edge.label]
+    ET.SubElement(transition, "guard").text = " & ".join(guard)
+    if edge.reset:
+        assignment = [
+            f"{safe[state]}' == " + writer.expression(value, f"the reset of {state!r} by {where}")
+            for state, value in edge.reset.items()
+        ]
+        ET.SubElement(transition, "assignment").text = " & ".join(assignment)
+
+
+def _spaceex_labels(automaton: Automaton, edges: Sequence[Edge], taken: set[str]) -> dict:
+    labels = {}
+    for edge in edges:
+        label = safe_label(edge.label)
+        if original_label(label) != edge.label or not is_valid_identifier(label):
+            raise ModelError(
+                f"edge label {edge.label!r} cannot be written as a SpaceEx label reversibly "
+                f"({label!r}); name the edge with an identifier"
+            )
+        if label in taken:
+            raise ModelError(
+                f"edge label {edge.label!r} ({label!r}) clashes with a state or parameter name"
+            )
+        labels[edge.label] = label
+    return labels
+
+
+def _initially(automaton: Automaton, instance: str, names, safe, time, t_start) -> str:
+    """The ``initially`` setting of a SpaceEx configuration for this automaton."""
+    terms = [f"loc({instance})=={names[automaton.initial_mode]}"]
+    terms += [f"{safe[s]}=={value!r}" for s, value in automaton.initial_state.items()]
+    if time:
+        terms.append(f"t=={float(t_start)!r}")
+    return " & ".join(terms)
+
+
+def to_spaceex(automaton: Automaton, *, t_start: float = 0.0) -> str:
+    """The automaton in the SpaceEx model format (``sspaceex`` XML, version 0.2).
+
+    The file holds a base component (named after the automaton) and a network component
+    ``system`` that binds it (``as`` the same name), with
+
+    * one ``<param>`` per state (``type="real"``, ``dynamics="any"``), per parameter
+      (``dynamics="const"``; the network maps each to its default value) and per edge label
+      (``type="label"``); if an expression uses the time ``t``, a variable ``t`` with
+      ``t' == 1`` in every location;
+    * one ``<location>`` per mode (``id`` 1, 2, ..., ``name`` :func:`mode_name`) with its
+      ``<invariant>`` and ``<flow>`` (``x' == expr & ...``);
+    * one ``<transition>`` per edge with its ``<label>`` (:func:`safe_label`), its ``<guard>``
+      and, if it resets states, its ``<assignment>`` (``x' == expr & ...``; states not named
+      keep their values).
+
+    A hybridrill guard is a crossing of ``g = 0``; SpaceEx's is a condition, written
+    ``g >= 0`` (rising), ``g <= 0`` (falling) or ``g == 0`` (either), then ``&`` the edge's
+    condition, if any. Names are :func:`safe_name`. A comment at the top gives the
+    ``initially`` setting of a SpaceEx configuration file for the initial mode and state.
+
+    Parameters
+    ----------
+    automaton : Automaton
+        A closed automaton. A flattened one exports the modes reachable from its initial mode.
+    t_start : float, optional
+        The initial time, for the ``initially`` comment when the model uses ``t``.
+
+    Returns
+    -------
+    str
+        The XML text.
+
+    Raises
+    ------
+    ModelError
+        If an expression uses anything but numbers, names, ``+ - * /`` and integer powers
+        (``sign``, ``Abs``, ``exp``, ``sin``, ``sqrt``, ``Piecewise``, ...), naming the mode or
+        edge, the state and the function; if a condition is not a conjunction of comparisons;
+        if a name cannot be written as an identifier reversibly; if the automaton has inputs.
+    """
+    if automaton.inputs:
+        raise ModelError(
+            f"cannot export {automaton.name!r} to SpaceEx: it has inputs "
+            f"({', '.join(automaton.inputs)}); connect them first"
+        )
+    modes, edges = reachable(automaton)
+    names = _mode_names(automaton, modes, spaceex=True)
+    safe = {
+        **_safe_names(automaton, automaton.states, "state"),
+        **_safe_names(automaton, automaton.parameters, "parameter"),
+        "t": "t",
+    }
+    labels = _spaceex_labels(automaton, edges, set(safe.values()))
+    writer = _SpaceExWriter(safe)
+    time = _uses_time(automaton, modes, edges)
+    ids = {key: str(i) for i, key in enumerate(modes, start=1)}
+    base = _component_id(automaton.name)
+    variables = [safe[s] for s in automaton.states] + (["t"] if time else [])
+    constants = [safe[p] for p in automaton.parameters]
+    label_names = list(dict.fromkeys(labels.values()))
+
+    root = ET.Element("sspaceex", xmlns=SPACEEX_NAMESPACE, version="0.2", math="SpaceEx")
+    comment = (
+        f" exported by hybridrill from {automaton.name!r}; a '.' in a name is written '__'. "
+        f'SpaceEx configuration: system = "system"; '
+        f'initially = "{_initially(automaton, base, names, safe, time, t_start)}" '
+    )
+    root.append(ET.Comment(comment.replace("--", "- -")))
+    component = ET.SubElement(root, "component", id=base)
+    for name in variables:
+        _param(component, name, "variable")
+    for name in constants:
+        _param(component, name, "constant")
+    for name in label_names:
+        _param(component, name, "label")
+    for key in modes:
+        _spaceex_location(component, writer, automaton, key, ids, names, safe, time)
+    for edge in edges:
+        _spaceex_transition(component, writer, edge, ids, labels, safe)
+
+    network = ET.SubElement(root, "component", id="system")
+    for name in variables:
+        _param(network, name, "variable")
+    for name in label_names:
+        _param(network, name, "label")
+    bind = ET.SubElement(network, "bind", component=base, **{"as": base})
+    for name in [*variables, *label_names]:
+        ET.SubElement(bind, "map", key=name).text = name
+    for name, value in zip(constants, automaton.parameters.values()):
+        ET.SubElement(bind, "map", key=name).text = repr(float(value))
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, "unicode") + "\n"
+
+
+# -- SpaceEx: reading back ---------------------------------------------------------------------
+@dataclass(frozen=True)
+class SpaceExLocation:
+    """A location read back from a SpaceEx file.
+
+    Attributes
+    ----------
+    id : str
+    name : str
+        The location's name, :func:`mode_name` of the mode.
+    flow : dict of str to sympy.Expr
+        ``{state: derivative}``, in the original names (``bit.omega``); without ``t``.
+    invariant : sympy boolean or None
+    """
+
+    id: str
+    name: str
+    flow: Mapping[str, sp.Expr]
+    invariant: sp.Basic | None
+
+
+@dataclass(frozen=True)
+class SpaceExTransition:
+    """A transition read back from a SpaceEx file.
+
+    Attributes
+    ----------
+    source, target : str
+        Location names.
+    label : str or None
+        The original edge label (:func:`original_label`).
+    guard : sympy.Expr or None
+        ``g`` of the first conjunct of the guard, ``g >= 0``, ``g <= 0`` or ``g == 0``;
+        ``None`` if the guard does not start with such a conjunct.
+    direction : {"rising", "falling", "either"} or None
+        From the comparison of that conjunct.
+    condition : sympy boolean or None
+        The other conjuncts (the whole guard if ``guard`` is ``None``), or ``None``.
+    reset : dict of str to sympy.Expr
+        ``{state: new value}`` from the assignment.
+    """
+
+    source: str
+    target: str
+    label: str | None
+    guard: sp.Expr | None
+    direction: str | None
+    condition: sp.Basic | None
+    reset: Mapping[str, sp.Expr]
+
+
+@dataclass(frozen=True)
+class SpaceExModel:
+    """A SpaceEx base component read back by :func:`from_spaceex`.
+
+    Attributes
+    ----------
+    name : str
+        The component's id.
+    variables : tuple of str
+        The state variables, in original names, without the time ``t``.
+    parameters : dict of str to float or None
+        The constants, with the values the network binds them to (``None`` if unbound).
+    labels : tuple of str
+        The edge labels, in original form.
+    locations : dict of str to SpaceExLocation
+        By name.
+    transitions : tuple of SpaceExTransition
+    time : bool
+        Whether the file has the time variable ``t``.
+    """
+
+    name: str
+    variables: tuple[str, ...]
+    parameters: Mapping[str, float | None]
+    labels: tuple[str, ...]
+    locations: Mapping[str, SpaceExLocation]
+    transitions: tuple[SpaceExTransition, ...]
+    time: bool
+
+
+_RELATION = re.compile(r"(<=|>=|==|<|>)")
+_BUILD = {
+    "<": sp.StrictLessThan,
+    "<=": sp.LessThan,
+    ">": sp.StrictGreaterThan,
+    ">=": sp.GreaterThan,
+    "==": sp.Equality,
+}
+_PRIMED = re.compile(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*'\s*==(.*)\Z", re.S)
+
+
+def _local(tag: str) -> str:
+    """A tag without its namespace."""
+    return tag.rsplit("}", 1)[-1]
+
+
+def _children(element: ET.Element, tag: str) -> list[ET.Element]:
+    return [child for child in element if _local(child.tag) == tag]
+
+
+class _SpaceExReader:
+    """SpaceEx expression text back into sympy, by the safe parser."""
+
+    def __init__(self, symbols: Mapping[str, sp.Symbol]):
+        self.symbols = symbols
+
+    def expression(self, text: str, where: str) -> sp.Expr:
+        return parse_expression(text.replace("^", "**"), self.symbols, path=(where,))
+
+    def relation(self, text: str, where: str) -> sp.Basic:
+        stripped = text.strip()
+        if stripped in ("true", "false"):
+            return sp.true if stripped == "true" else sp.false
+        parts = _RELATION.split(stripped)
+        if len(parts) != 3:
+            raise ModelError(f"expected one comparison, got {stripped!r}", (where,))
+        left, op, right = parts
+        return _BUILD[op](self.expression(left, where), self.expression(right, where))
+
+    def conjuncts(self, text: str | None, where: str) -> list[sp.Basic]:
+        if text is None or not text.strip():
+            return []
+        return [self.relation(part, where) for part in text.split("&")]
+
+    def assignments(self, text: str | None, where: str) -> dict[str, sp.Expr]:
+        values = {}
+        for part in (text or "").split("&") if text and text.strip() else []:
+            match = _PRIMED.match(part)
+            if match is None:
+                raise ModelError(f"expected x' == expression, got {part.strip()!r}", (where,))
+            values[original_name(match.group(1))] = self.expression(match.group(2), where)
+        return values
+
+
+def _condition(parts: Sequence[sp.Basic]) -> sp.Basic | None:
+    return sp.And(*parts) if parts else None
+
+
+def _crossing(parts: list[sp.Basic]) -> tuple[sp.Expr | None, str | None, list[sp.Basic]]:
+    """Split the first conjunct ``g op 0`` off a guard (see :func:`to_spaceex`)."""
+    first = parts[0] if parts else None
+    if isinstance(first, sp.Rel) and first.rhs == 0 and first.rel_op in _SPACEEX_DIRECTION:
+        return first.lhs, _SPACEEX_DIRECTION[first.rel_op], parts[1:]
+    return None, None, parts
+
+
+def _base_component(root: ET.Element) -> ET.Element:
+    bases = [c for c in _children(root, "component") if not _children(c, "bind")]
+    if len(bases) != 1:
+        raise ModelError(f"expected one base component in the SpaceEx file, found {len(bases)}")
+    return bases[0]
+
+
+def _bound_values(root: ET.Element, base: str) -> dict[str, float]:
+    """The numbers the network components bind to the base component's parameters."""
+    values = {}
+    for network in _children(root, "component"):
+        for bind in _children(network, "bind"):
+            if bind.get("component") != base:
+                continue
+            for item in _children(bind, "map"):
+                try:
+                    values[item.get("key")] = float((item.text or "").strip())
+                except ValueError:
+                    continue
+    return values
+
+
+def from_spaceex(text: str) -> SpaceExModel:
+    """Read back a SpaceEx file written by :func:`to_spaceex`.
+
+    The XML is parsed with :mod:`xml.etree.ElementTree` (a document type declaration is
+    refused), every expression with :func:`~hybridrill.io.expressions.parse_expression` after
+    mapping ``^`` to ``**``; ``&`` separates conjuncts and ``==`` is an equation. Names are
+    mapped back with :func:`original_name` and :func:`original_label`; the variable ``t`` is
+    hybridrill's time (:data:`hybridrill.t`). A guard's first conjunct is read as the crossing.
+
+    Parameters
+    ----------
+    text : str
+        The XML text.
+
+    Returns
+    -------
+    SpaceExModel
+
+    Raises
+    ------
+    ModelError
+        If the text is not well-formed XML, not an ``sspaceex`` document with one base
+        component, or has an expression that does not parse.
+    """
+    if "<!DOCTYPE" in text or "<!ENTITY" in text:
+        raise ModelError("a SpaceEx file with a document type declaration is refused")
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise ModelError(f"the SpaceEx file is not well-formed XML: {exc}") from None
+    if _local(root.tag) != "sspaceex":
+        raise ModelError(f"expected an <sspaceex> document, got <{_local(root.tag)}>")
+    base = _base_component(root)
+    name = base.get("id", "")
+    params = _children(base, "param")
+    reals = [p.get("name", "") for p in params if p.get("type") == "real"]
+    constants = {p.get("name", "") for p in params if p.get("dynamics") == "const"}
+    labels = tuple(original_label(p.get("name", "")) for p in params if p.get("type") == "label")
+    time = "t" in reals and "t" not in constants
+    symbols = {n: sp.Symbol(original_name(n)) for n in reals if n != "t"}
+    symbols["t"] = TIME
+    reader = _SpaceExReader(symbols)
+    bound = _bound_values(root, name)
+    parameters = {original_name(n): bound.get(n) for n in reals if n in constants}
+    variables = tuple(original_name(n) for n in reals if n not in constants and n != "t")
+
+    locations, by_id = {}, {}
+    for element in _children(base, "location"):
+        lid, lname = element.get("id", ""), element.get("name", "")
+        where = f"location {lname}"
+        flow = reader.assignments(_text(element, "flow"), where)
+        flow.pop("t", None)
+        invariant = _condition(reader.conjuncts(_text(element, "invariant"), where))
+        locations[lname] = by_id[lid] = SpaceExLocation(lid, lname, flow, invariant)
+
+    transitions = []
+    for element in _children(base, "transition"):
+        source, target = (by_id.get(element.get(end, "")) for end in ("source", "target"))
+        if source is None or target is None:
+            raise ModelError("a transition names a location id that does not exist")
+        label = _text(element, "label")
+        where = f"transition {label or source.name + '->' + target.name}"
+        guard, direction, rest = _crossing(reader.conjuncts(_text(element, "guard"), where))
+        transitions.append(
+            SpaceExTransition(
+                source.name,
+                target.name,
+                original_label(label.strip()) if label else None,
+                guard,
+                direction,
+                _condition(rest),
+                reader.assignments(_text(element, "assignment"), where),
+            )
+        )
+    return SpaceExModel(name, variables, parameters, labels, locations, tuple(transitions), time)
+
+
+def _text(element: ET.Element, tag: str) -> str | None:
+    found = _children(element, tag)
+    return found[0].text if found else None
+
+
+# -- LaTeX -------------------------------------------------------------------------------------
+_TEX_SPECIALS = {
+    "\\": r"\textbackslash{}",
+    "&": r"\&",
+    "%": r"\%",
+    "$": r"\$",
+    "#": r"\#",
+    "_": r"\_",
+    "{": r"\{",
+    "}": r"\}",
+    "~": r"\textasciitilde{}",
+    "^": r"\textasciicircum{}",
+    "<": r"\textless{}",
+    ">": r"\textgreater{}",
+}
+
+
+def _tex_text(text: str) -> str:
+    """Plain text with LaTeX's special characters escaped."""
+    return "".join(_TEX_SPECIALS.get(c, c) for c in str(text))
+
+
+def _latex_name(name: str) -> str:
+    """The LaTeX of a symbol name: sympy's, with the component of a flattened name as a
+    superscript (``bit.omega`` -> ``\\omega^{\\mathrm{bit}}``)."""
+    component, dot, local = name.rpartition(".")
+    if not dot:
+        return sp.latex(sp.Symbol(name))
+    base = sp.latex(sp.Symbol(local))
+    if "^" in base:
+        base = f"{{{base}}}"
+    return f"{base}^{{\\mathrm{{{_tex_text(component)}}}}}"
+
+
+class _Latex:
+    """sympy's LaTeX printer with the names of one automaton."""
+
+    def __init__(self, automaton: Automaton):
+        names = [*automaton.states, *automaton.parameters, *automaton.inputs]
+        self.names = {sp.Symbol(n): _latex_name(n) for n in names if "." in n}
+
+    def __call__(self, expr: sp.Basic) -> str:
+        return sp.latex(expr, symbol_names=self.names)
+
+    def name(self, name: str) -> str:
+        return _latex_name(name)
+
+
+def _latex_mode(automaton: Automaton, key: Hashable, tex: _Latex) -> list[str]:
+    mode = automaton.mode(key)
+    lines = [rf"\subsection*{{Mode \texttt{{{_tex_text(_mode_title(automaton, key))}}}}}"]
+    rows = [rf"  \dot{{{tex.name(s)}}} &= {tex(e)}" for s, e in mode.flow.items()]
+    if mode.invariant is not None:
+        rows.append(rf"  &\text{{invariant: }} {tex(mode.invariant)}")
+    if not rows:
+        return [*lines, "No states and no invariant.", ""]
+    return [*lines, r"\begin{align*}", " \\\\\n".join(rows), r"\end{align*}", ""]
+
+
+def _latex_edge(automaton: Automaton, edge: Edge, tex: _Latex) -> list[str]:
+    source = _tex_text(_mode_title(automaton, edge.source))
+    target = _tex_text(_mode_title(automaton, edge.target))
+    title = rf"\texttt{{{_tex_text(edge.label)}}}: \texttt{{{source}}} $\to$ \texttt{{{target}}}"
+    if edge.priority:
+        title += f", priority {edge.priority}"
+    rows = [
+        rf"  &\text{{guard: }} {tex(edge.guard)} = 0"
+        rf"\text{{, crossed {edge.direction} ({DIRECTION_TEXT[edge.direction]})}}"
+    ]
+    if edge.condition is not None:
+        rows.append(rf"  &\text{{condition: }} {tex(edge.condition)}")
+    rows.extend(rf"  &\text{{reset: }} {tex.name(s)} := {tex(e)}" for s, e in edge.reset.items())
+    return [
+        rf"\subsubsection*{{{title}}}",
+        r"\begin{align*}",
+        " \\\\\n".join(rows),
+        r"\end{align*}",
+        "",
+    ]
+
+
+def _latex_number(value: float) -> str:
+    r"""A number in LaTeX, ``1e-06`` as ``1 \cdot 10^{-6}``."""
+    mantissa, e, exponent = f"{value:g}".partition("e")
+    return rf"{mantissa} \cdot 10^{{{int(exponent)}}}" if e else mantissa
+
+
+def _latex_header(automaton: Automaton, tex: _Latex) -> list[str]:
+    title = _tex_text(automaton.name)
+    states = ", ".join(f"${tex.name(s)}$" for s in automaton.states) or "none"
+    params = ", ".join(
+        f"${tex.name(p)} = {_latex_number(v)}$" for p, v in automaton.parameters.items()
+    )
+    initial = ", ".join(
+        f"${tex.name(s)} = {_latex_number(v)}$" for s, v in automaton.initial_state.items()
+    )
+    lines = [
+        "% exported by hybridrill; needs amsmath",
+        r"\documentclass{article}",
+        r"\usepackage{amsmath}",
+        r"\allowdisplaybreaks",
+        r"\begin{document}",
+        rf"\section*{{Hybrid automaton \texttt{{{title}}}}}",
+        "",
+        f"States: {states}.",
+        "",
+    ]
+    if params:
+        lines += [f"Parameters: {params}.", ""]
+    mode = _tex_text(_mode_title(automaton, automaton.initial_mode))
+    lines += [
+        rf"Initial mode \texttt{{{mode}}}" + (f"; initial state {initial}." if initial else "."),
+        "",
+    ]
+    return lines
+
+
+def to_latex(automaton: Automaton) -> str:
+    """The automaton as a LaTeX document (``article`` with ``amsmath``).
+
+    A header with the states, parameters and initial condition; a section per mode, with an
+    ``align*`` of its flows (``\\dot{x} &= ...``, by :func:`sympy.latex`) and its invariant;
+    a section per edge, with an ``align*`` of its guard (``g = 0``, crossed in its direction),
+    condition and reset (``x := ...``). A flattened name ``bit.omega`` is written
+    ``\\omega^{\\mathrm{bit}}``; a flattened automaton shows the modes reachable from its initial
+    mode (:func:`reachable`).
+
+    Returns
+    -------
+    str
+        LaTeX source (``pdflatex``).
+    """
+    tex = _Latex(automaton)
+    modes, edges = reachable(automaton)
+    lines = _latex_header(automaton, tex)
+    for key in modes:
+        lines += _latex_mode(automaton, key, tex)
+    lines += [r"\subsection*{Edges}", ""] if edges else []
+    for edge in edges:
+        lines += _latex_edge(automaton, edge, tex)
+    return "\n".join([*lines, r"\end{document}"]) + "\n"

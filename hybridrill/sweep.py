@@ -1,0 +1,318 @@
+"""Parameter sweeps: many runs of one model over a grid, on local processes or a Dask cluster.
+
+Each grid point is one run from the model's initial state; its row (the parameters, the status,
+the classification and every drillstring metric) is appended to a CSV file as soon as the point
+finishes. Running the same sweep again resumes it: the points already in the file are skipped.
+A point whose run fails is recorded with its error and does not stop the sweep.
+
+Executors:
+
+* ``jobs=1``: in this process;
+* ``jobs=N``: ``N`` local processes (:class:`concurrent.futures.ProcessPoolExecutor`), each of
+  which loads and compiles the model once;
+* ``scheduler=ADDRESS``: a :mod:`dask.distributed` cluster (the workers must be able to read the
+  model file and import hybridrill).
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import os
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .analysis import model_metrics
+from .errors import ModelError, SimulationStopped
+
+__all__ = ["Grid", "parse_grid", "Sweep", "run_point", "read_rows"]
+
+FIXED_COLUMNS = ("status", "classification", "message", "t_final", "n_events", "wall_s")
+METRIC_COLUMNS = (
+    "window_start",
+    "window_end",
+    "stick_slip",
+    "stick_fraction",
+    "n_stick_phases",
+    "period",
+    "period_cv",
+    "bit_speed_max",
+    "bit_speed_min",
+    "bit_speed_mean",
+    "severity",
+    "speed_ratio",
+    "torque_fluctuation_T_b",
+    "torque_fluctuation_u",
+    "return_map_converged",
+)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """One axis of a sweep: a parameter and its values."""
+
+    name: str
+    values: tuple[float, ...]
+
+
+def parse_grid(text: str) -> Grid:
+    """Parse ``NAME=A:B:N`` (``N`` evenly spaced values from ``A`` to ``B``) or ``NAME=V``.
+
+    Raises
+    ------
+    ModelError
+        If the text is not of that form, or ``N`` is not a positive integer.
+    """
+    name, sep, spec = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise ModelError(f"--grid {text!r}: expected NAME=A:B:N")
+    parts = spec.split(":")
+    try:
+        if len(parts) == 1:
+            values = (float(parts[0]),)
+        elif len(parts) == 3:
+            low, high, count = float(parts[0]), float(parts[1]), int(parts[2])
+            if count < 1 or not (math.isfinite(low) and math.isfinite(high)):
+                raise ValueError
+            values = tuple(float(v) for v in np.linspace(low, high, count))
+        else:
+            raise ValueError
+    except ValueError:
+        raise ModelError(
+            f"--grid {text!r}: expected NAME=A:B:N (N evenly spaced values from finite A to "
+            "finite B, N >= 1) or NAME=V"
+        ) from None
+    if not all(math.isfinite(v) for v in values):
+        raise ModelError(f"--grid {text!r}: the values must be finite")
+    return Grid(name, values)
+
+
+def point_key(values: Iterable[float]) -> tuple[str, ...]:
+    """How a point is recognised in a results file (its parameter values, exactly)."""
+    return tuple(repr(float(v)) for v in values)
+
+
+# -- one point ---------------------------------------------------------------------------------
+_MODELS: dict[str, object] = {}
+
+
+def _model(path: str):
+    """The model of ``path``, loaded (and, through its runs, compiled) once per process."""
+    if path not in _MODELS:
+        from .io.modelfile import load_model
+
+        _MODELS[path] = load_model(path)
+    return _MODELS[path]
+
+
+def run_point(
+    path: str,
+    parameters: Mapping[str, float],
+    t_end: float | None = None,
+    window: tuple[float, float] | None = None,
+    settings: Mapping[str, object] | None = None,
+) -> dict:
+    """Run one point of a sweep and return its row (never raises for a failed run).
+
+    Parameters
+    ----------
+    path : str
+        The model file.
+    parameters : mapping
+        The point's parameter values (and any fixed ``--set`` values).
+    t_end, window, settings : optional
+        End time, metrics window and simulation settings.
+    """
+    start = time.perf_counter()
+    row: dict[str, object] = {"message": ""}
+    try:
+        model = _model(path)
+        try:
+            result = model.simulate(parameters=dict(parameters), t_end=t_end, **(settings or {}))
+        except SimulationStopped as stop:
+            result = stop.result
+            row["message"] = stop.message
+        metrics = model_metrics(model, result, window)
+        row.update(_flatten(metrics))
+        row.update(
+            status=result.status,
+            classification=metrics.get("classification", "unfinished"),
+            t_final=result.t_final,
+            n_events=result.counters.n_events,
+        )
+    except Exception as exc:  # noqa: BLE001 - a failed point is recorded, the sweep goes on
+        row.update(
+            status="error", classification="unfinished", message=f"{type(exc).__name__}: {exc}"
+        )
+    row["wall_s"] = time.perf_counter() - start
+    return row
+
+
+def _flatten(metrics: Mapping) -> dict:
+    flat = {k: v for k, v in metrics.items() if k not in ("window", "return_map", "classification")}
+    if "window" in metrics:
+        flat["window_start"], flat["window_end"] = metrics["window"]
+    if metrics.get("return_map"):
+        flat["return_map_converged"] = metrics["return_map"]["converged"]
+    return flat
+
+
+# -- the results file --------------------------------------------------------------------------
+def read_rows(path: str | os.PathLike) -> tuple[list[str], list[dict[str, str]]]:
+    """The header and complete rows of a results file. A last line cut short (a sweep killed
+    while writing it) is removed from the file."""
+    with open(path, newline="") as handle:
+        text = handle.read()
+    lines = text.splitlines(keepends=True)
+    if not lines:
+        return [], []
+    header = next(csv.reader([lines[0]]))
+    good = [lines[0]]
+    for line in lines[1:]:
+        fields = next(csv.reader([line]), [])
+        if not line.endswith("\n") or len(fields) != len(header):
+            break
+        good.append(line)
+    if len(good) != len(lines):
+        with open(path, "w", newline="") as handle:
+            handle.writelines(good)
+    rows = list(csv.DictReader(good))
+    return header, rows
+
+
+@dataclass
+class Sweep:
+    """A sweep of one model over a grid.
+
+    Parameters
+    ----------
+    model_path : str
+        The model file.
+    grids : sequence of Grid
+        The axes; the points are their Cartesian product (the first axis varies slowest).
+    out : str
+        The results CSV (appended to; an existing file of the same sweep is resumed).
+    fixed : mapping, optional
+        Parameters set for every point (``--set``).
+    t_end, window, settings : optional
+        As for :func:`run_point`.
+    """
+
+    model_path: str
+    grids: Sequence[Grid]
+    out: str
+    fixed: Mapping[str, float] = field(default_factory=dict)
+    t_end: float | None = None
+    window: tuple[float, float] | None = None
+    settings: Mapping[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        model = _model(self.model_path)
+        names = [g.name for g in self.grids]
+        if len(set(names)) != len(names):
+            raise ModelError(f"a parameter appears in two --grid options: {names}")
+        for name in (*names, *self.fixed):
+            if name not in model.parameters:
+                known = ", ".join(model.parameters)
+                raise ModelError(f"unknown parameter {name!r} in the sweep; known: {known}")
+
+    @property
+    def columns(self) -> list[str]:
+        """The CSV columns: the grid parameters, then the results."""
+        return [*(g.name for g in self.grids), *FIXED_COLUMNS, *METRIC_COLUMNS]
+
+    def points(self) -> list[tuple[float, ...]]:
+        """Every point of the grid."""
+        return list(itertools.product(*(g.values for g in self.grids)))
+
+    def pending(self) -> list[tuple[float, ...]]:
+        """The points not yet in the results file."""
+        done: set[tuple[str, ...]] = set()
+        if os.path.exists(self.out) and os.path.getsize(self.out) > 0:
+            header, rows = read_rows(self.out)
+            if header != self.columns:
+                raise ModelError(
+                    f"{self.out} holds another sweep (its columns: {', '.join(header[:6])}, ...); "
+                    "give another --out or remove it"
+                )
+            done = {point_key(row[g.name] for g in self.grids) for row in rows}
+        return [p for p in self.points() if point_key(p) not in done]
+
+    def run(
+        self,
+        jobs: int = 1,
+        scheduler: str | None = None,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> tuple[int, int]:
+        """Run the pending points; return ``(points run now, points in all)``.
+
+        Parameters
+        ----------
+        jobs : int
+            Local processes (1: in this process).
+        scheduler : str, optional
+            The address of a :mod:`dask.distributed` scheduler; overrides ``jobs``.
+        progress : callable, optional
+            Called with ``(done, total)`` after each point (the sweep command draws a tqdm bar).
+        """
+        todo = self.pending()
+        total = len(self.points())
+        done = total - len(todo)
+        new = not os.path.exists(self.out) or os.path.getsize(self.out) == 0
+        with open(self.out, "a", newline="") as handle:
+            writer = csv.DictWriter(handle, self.columns, extrasaction="ignore")
+            if new:
+                writer.writeheader()
+                handle.flush()
+            for point, row in self._results(todo, jobs, scheduler):
+                row.update(zip((g.name for g in self.grids), point))
+                writer.writerow({k: _cell(v) for k, v in row.items()})
+                handle.flush()
+                os.fsync(handle.fileno())
+                done += 1
+                if progress is not None:
+                    progress(done, total)
+        return len(todo), total
+
+    def _arguments(self, point: tuple[float, ...]) -> tuple:
+        parameters = {**self.fixed, **dict(zip((g.name for g in self.grids), point))}
+        return (self.model_path, parameters, self.t_end, self.window, dict(self.settings))
+
+    def _results(self, todo, jobs: int, scheduler: str | None):
+        if scheduler is not None:
+            yield from self._dask(todo, scheduler)
+        elif jobs <= 1:
+            for point in todo:
+                yield point, run_point(*self._arguments(point))
+        else:
+            with ProcessPoolExecutor(max_workers=jobs) as pool:
+                futures = {pool.submit(run_point, *self._arguments(p)): p for p in todo}
+                for future in as_completed(futures):
+                    yield futures[future], future.result()
+
+    def _dask(self, todo, scheduler: str):
+        try:
+            from distributed import Client
+            from distributed import as_completed as dask_completed
+        except ImportError:
+            raise ModelError(
+                "--scheduler needs dask.distributed: pip install 'hybridrill[dask]'"
+            ) from None
+        with Client(scheduler) as client:
+            futures = {client.submit(run_point, *self._arguments(p), pure=False): p for p in todo}
+            for future in dask_completed(futures):
+                yield futures[future], future.result()
+
+
+def _cell(value: object) -> object:
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else ""
+    if value is None:
+        return ""
+    return value
