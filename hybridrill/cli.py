@@ -7,6 +7,7 @@
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
     hybridrill analyze RESULT.json [OTHER.json] [--window T0:T1] [--json]
+    hybridrill plot MODEL.toml [--set NAME=VALUE]... [--t-end T] --out run.png
     hybridrill sweep MODEL.toml --grid NAME=A:B:N [--grid ...] [--set NAME=VALUE]... [--t-end T]
                      [--window T0:T1] [--jobs N] [--scheduler ADDRESS] --out results.csv
                      [--plot map.png]
@@ -124,6 +125,21 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--window", type=_window, metavar="T0:T1", help="restrict to a window")
     analyze.add_argument("--json", action="store_true", help="print the analysis as JSON")
     analyze.set_defaults(handler=_analyze)
+
+    plot = commands.add_parser("plot", help="draw a run: signals, mode timeline, phase portrait")
+    plot.add_argument("model", help="the model file (TOML)")
+    plot.add_argument(
+        "--set",
+        dest="assignments",
+        action="append",
+        type=_assignment,
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a parameter (repeatable)",
+    )
+    plot.add_argument("--t-end", type=float, help="end time (default: the file's)")
+    plot.add_argument("--out", required=True, metavar="PNG", help="the picture to write")
+    plot.set_defaults(handler=_plot)
 
     sweep = commands.add_parser("sweep", help="run a model over a parameter grid")
     sweep.add_argument("model", help="the model file (TOML)")
@@ -302,6 +318,23 @@ def _analyze(args) -> int:
     if metrics:
         print("metrics: " + ", ".join(f"{k} = {v}" for k, v in metrics.items()))
     return EXIT_OK
+
+
+def _plot(args) -> int:
+    from .plotting import plot_run
+
+    model = load_model(args.model)
+    code = EXIT_OK
+    try:
+        result = model.simulate(parameters=_parameters(model, args.assignments), t_end=args.t_end)
+    except SimulationStopped as stop:
+        result, code = stop.result, EXIT_STOPPED
+        print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
+    if not result.trajectory.pieces:
+        raise ModelError("the run stopped at its start: there is nothing to draw")
+    plot_run(model, result, args.out)
+    print(f"wrote {args.out}")
+    return code
 
 
 def _sweep(args) -> int:

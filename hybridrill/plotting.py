@@ -230,3 +230,88 @@ def stability_map(
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def _kinds(model) -> dict[str, str]:
+    """The physical kind of every signal of a model that has one (ports, speeds, angles)."""
+    kinds: dict[str, str] = {}
+    graph = getattr(model, "graph", None)
+    if graph is not None:
+        for name, sub in graph.components.items():
+            for port in sub.outputs.values():
+                kinds[f"{name}.{port.name}"] = port.kind
+    for state in model.automaton.states:
+        if state.endswith(("omega", "speed")):
+            kinds.setdefault(state, "speed")
+        elif state.endswith(("phi", "angle")):
+            kinds.setdefault(state, "angle")
+    return kinds
+
+
+def _timeline(ax, result: Result) -> None:
+    components = [
+        c for c in result.automaton.components if len({s.label[c] for s in result.trace}) > 1
+    ] or list(result.automaton.components)
+    palette = plt.get_cmap("tab10")
+    seen: dict[str, int] = {}
+    legend: dict[str, object] = {}
+    for row, component in enumerate(components):
+        for phase in component_phases(result.trace, component):
+            colour = MODE_COLOURS.get(phase.mode)
+            if colour is None:
+                colour = palette(seen.setdefault(phase.mode, len(seen)) % 10)
+            ax.broken_barh([(phase.t_start, phase.duration)], (row - 0.4, 0.8), color=colour)
+            legend[phase.mode] = colour
+    handles = [matplotlib.patches.Patch(color=c, label=m) for m, c in legend.items()]
+    ax.legend(handles=handles, loc="upper right", fontsize=7, ncol=2, framealpha=0.8)
+    ax.set_yticks(range(len(components)), components)
+    ax.set_xlim(result.t_start, result.t_final)
+    ax.set_xlabel("Time")
+    ax.set_title("mode timeline", fontsize=9)
+
+
+def plot_run(model, result: Result, path: str | os.PathLike, *, samples: int = 4001) -> None:
+    """Draw a run: its signals against time with the modes shaded, a mode timeline, and a
+    phase portrait, and write the figure to ``path``.
+
+    The signals are the model's ``[outputs]`` (its states if it has none), grouped by physical
+    kind (speeds, torques, ...), one panel per kind. The phase portrait is the bit torque against
+    the bit speed where the model has them, else the second state against the first.
+    """
+    names = list(model.outputs) or list(model.automaton.states)
+    kinds = _kinds(model)
+    groups: dict[str, list[str]] = {}
+    for name in names:
+        kind = kinds.get(model.outputs.get(name, name), "value")
+        if kind == "angle" and len(names) > 2:
+            continue  # angles grow without bound: they say little against time
+        groups.setdefault(kind, []).append(name)
+    shade = "bit" if "bit" in model.automaton.components else None
+    times = np.union1d(np.linspace(result.t_start, result.t_final, samples), result.t)
+    if "omega_b" in model.outputs and "T_b" in model.outputs:
+        portrait = ("omega_b", "T_b")
+    else:
+        portrait = tuple(model.automaton.states[:2])
+    values = signals(result, list(dict.fromkeys([*names, *portrait])), times, model.outputs)
+    fig = plt.figure(figsize=(9.0, 2.4 * len(groups) + 4.2))
+    grid = fig.add_gridspec(len(groups) + 1, 2, height_ratios=[*[1] * len(groups), 1.4])
+    for row, (kind, members) in enumerate(groups.items()):
+        ax = fig.add_subplot(grid[row, :])
+        if shade is not None:
+            shade_modes(ax, result, shade)
+        for name in members:
+            ax.plot(times, values[name], lw=1.0, label=name)
+        ax.set_xlim(result.t_start, result.t_final)
+        ax.set_ylabel(kind)
+        ax.legend(loc="upper right", fontsize=8, framealpha=0.8)
+    _timeline(fig.add_subplot(grid[-1, 0]), result)
+    ax = fig.add_subplot(grid[-1, 1])
+    if len(portrait) == 2:
+        ax.plot(values[portrait[0]], values[portrait[1]], lw=0.8)
+        ax.set_xlabel(portrait[0])
+        ax.set_ylabel(portrait[1])
+    ax.set_title("phase portrait", fontsize=9)
+    fig.suptitle(f"{model.name}: {result.status} at t = {result.t_final:g}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

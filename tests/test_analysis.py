@@ -99,3 +99,15 @@ def test_analyze_command(tmp_path, capsys):
     broken.write_text('{"segments": [{"t_start": 0}]}')
     assert main(["analyze", str(broken)]) == 2
     assert "segments[0]: expected t_start, t_end and mode" in capsys.readouterr().err
+
+
+def test_plot_command(tmp_path, capsys):
+    png = tmp_path / "run.png"
+    assert (
+        main(["plot", str(NAVARRO), "--set", "Omega=17", "--t-end", "30", "--out", str(png)]) == 0
+    )
+    assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000
+    ball = tmp_path / "ball.png"
+    assert main(["plot", str(EXAMPLES / "bouncing_ball.toml"), "--out", str(ball)]) == 3
+    assert ball.exists()
+    capsys.readouterr()

@@ -385,7 +385,7 @@ _POLYNOMIAL = (sp.Add, sp.Mul, sp.Symbol, sp.Number, sp.NumberSymbol)
 
 class _SpaceExPrinter(StrPrinter):
     """sympy's string printer with SpaceEx names, powers written ``^`` and floats written
-    exactly (``repr``)."""
+    exactly (``repr``); number symbols (``pi``) are replaced by floats before printing."""
 
     def __init__(self, names: Mapping[str, str]):
         super().__init__()
@@ -396,11 +396,6 @@ class _SpaceExPrinter(StrPrinter):
 
     def _print_Float(self, expr: sp.Float) -> str:
         return repr(float(expr))
-
-    def _print_Pi(self, expr: sp.Expr) -> str:
-        return repr(float(expr))
-
-    _print_Exp1 = _print_Pi
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
         exponent = int(expr.exp)
@@ -414,8 +409,8 @@ def _offence(expr: sp.Basic) -> str | None:
     """What in ``expr`` SpaceEx cannot express, or ``None``."""
     for node in sp.preorder_traversal(expr):
         if isinstance(node, sp.Pow):
-            if not node.exp.is_Integer:
-                return f"the power {sp.sstr(node)} (a non-integer exponent)"
+            if not (node.exp.is_Number and float(node.exp).is_integer()):
+                return f"the power {sp.sstr(node)} (its exponent is not an integer)"
         elif not isinstance(node, _POLYNOMIAL):
             function = getattr(node, "func", type(node))
             return f"the function {function.__name__} (in {sp.sstr(node)})"
@@ -444,7 +439,8 @@ class _SpaceExWriter:
                 f"cannot export to SpaceEx: {where} uses {offence}, which SpaceEx cannot express "
                 f"(the export allows {self.ALLOWED})"
             )
-        return self.printer.doprint(expr)
+        constants = {c: sp.Float(float(c)) for c in expr.atoms(sp.NumberSymbol)}  # pi
+        return self.printer.doprint(expr.xreplace(constants) if constants else expr)
 
     def conjuncts(self, condition: sp.Basic, where: str) -> list[str]:
         if condition is sp.true:
@@ -782,8 +778,10 @@ class _SpaceExReader:
         return [self.relation(part, where) for part in text.split("&")]
 
     def assignments(self, text: str | None, where: str) -> dict[str, sp.Expr]:
+        if text is None or not text.strip():
+            return {}
         values = {}
-        for part in (text or "").split("&") if text and text.strip() else []:
+        for part in text.split("&"):
             match = _PRIMED.match(part)
             if match is None:
                 raise ModelError(f"expected x' == expression, got {part.strip()!r}", (where,))
