@@ -7,6 +7,7 @@
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
     hybridrill analyze RESULT.json [OTHER.json] [--window T0:T1] [--json]
+    hybridrill export MODEL.toml --format dot|spaceex|latex [--out FILE]
     hybridrill plot MODEL.toml [--set NAME=VALUE]... [--t-end T] --out run.png
     hybridrill sweep MODEL.toml --grid NAME=A:B:N [--grid ...] [--set NAME=VALUE]... [--t-end T]
                      [--window T0:T1] [--jobs N] [--scheduler ADDRESS] --out results.csv
@@ -29,6 +30,7 @@ from collections.abc import Sequence
 
 from .analysis import analyze_document, compare_documents, load_run_document, model_metrics
 from .errors import ModelError, SimulationStopped
+from .io.exports import FORMATS, export
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
 from .options import METHODS
@@ -125,6 +127,12 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--window", type=_window, metavar="T0:T1", help="restrict to a window")
     analyze.add_argument("--json", action="store_true", help="print the analysis as JSON")
     analyze.set_defaults(handler=_analyze)
+
+    export = commands.add_parser("export", help="write the model as DOT, SpaceEx XML or LaTeX")
+    export.add_argument("model", help="the model file (TOML)")
+    export.add_argument("--format", required=True, choices=FORMATS, help="the format")
+    export.add_argument("--out", metavar="FILE", help="the file to write (default: stdout)")
+    export.set_defaults(handler=_export)
 
     plot = commands.add_parser("plot", help="draw a run: signals, mode timeline, phase portrait")
     plot.add_argument("model", help="the model file (TOML)")
@@ -317,6 +325,17 @@ def _analyze(args) -> int:
     metrics = report["metrics"]
     if metrics:
         print("metrics: " + ", ".join(f"{k} = {v}" for k, v in metrics.items()))
+    return EXIT_OK
+
+
+def _export(args) -> int:
+    text = export(load_model(args.model), args.format)
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        print(f"wrote {args.out}")
+    else:
+        sys.stdout.write(text)
     return EXIT_OK
 
 

@@ -64,6 +64,7 @@ from .expressions import is_valid_identifier, parse_expression
 if TYPE_CHECKING:  # pragma: no cover
     from ..graph import PortGraph
     from ..model import Model
+    from ..ports import Subsystem
 
 __all__ = [
     "FORMATS",
@@ -206,9 +207,7 @@ def mode_name(automaton: Automaton, key: Hashable) -> str:
     """The name of mode ``key`` in DOT and SpaceEx: the mode's own name, or, for a mode of a
     flattened automaton (a tuple of component modes), the component modes joined by ``__``
     (``("run", "linear", "stick")`` -> ``run__linear__stick``)."""
-    if isinstance(key, tuple):
-        return "__".join(str(part) for part in key)
-    return str(key)
+    return "__".join(automaton.mode_label(key).values())
 
 
 def _mode_names(automaton: Automaton, modes: Sequence[Hashable], spaceex: bool) -> dict:
@@ -216,8 +215,8 @@ def _mode_names(automaton: Automaton, modes: Sequence[Hashable], spaceex: bool) 
     for SpaceEx also identifiers."""
     names = {}
     for key in modes:
-        name = mode_name(automaton, key)
-        if isinstance(key, tuple) and name.split("__") != list(key):
+        name, parts = mode_name(automaton, key), list(automaton.mode_label(key).values())
+        if len(parts) > 1 and name.split("__") != parts:
             raise ModelError(
                 f"mode {_mode_title(automaton, key)!r} cannot be named reversibly: a component "
                 f"mode name contains '__' or ends in '_' (the name would be {name!r})"
@@ -306,12 +305,13 @@ def to_dot(automaton: Automaton) -> str:
     return "\n".join([*head, *_automaton_statements(automaton), "}"]) + "\n"
 
 
-def _record(name: str, subsystem, drivers: set[str]) -> str:
-    """The record label of a component: inputs | name (type) | outputs."""
+def _record(name: str, subsystem: Subsystem, driven: set[str]) -> str:
+    """The record label of a component: inputs | name (type) | outputs; an input not in
+    ``driven`` shows its default."""
     inputs = []
     for port in subsystem.inputs.values():
         text = port.name
-        if port.name not in drivers and port.default is not None:
+        if port.name not in driven and port.default is not None:
             text += f" = {port.default:g}"
         inputs.append(f"<in_{port.name}> {text}")
     outputs = [f"<out_{port.name}> {port.name}" for port in subsystem.outputs.values()]
@@ -493,45 +493,8 @@ def _param(parent: ET.Element, name: str, kind: str) -> None:
     ET.SubElement(parent, "param", attributes, dynamics=dynamics)
 
 
-def _spaceex_location(parent, writer, automaton, key, ids, names, safe, time) -> None:
-    mode = automaton.mode(key)
-    title = f"mode {_mode_title(automaton, key)!r}"
-    flows = [
-        f"{safe[state]}' == " + writer.expression(value, f"the flow of state {state!r} in {title}")
-        for state, value in mode.flow.items()
-    ]
-    if time:
-        flows.append("t' == 1")
-    invariant = []
-    if mode.invariant is not None:
-        invariant = writer.conjuncts(mode.invariant, f"the invariant of {title}")
-    location = ET.SubElement(parent, "location", id=ids[key], name=names[key])
-    if invariant:
-        ET.SubElement(location, "invariant").text = " & ".join(invariant)
-    if flows:
-        ET.SubElement(location, "flow").text = " & ".join(flows)
-
-
-def _spaceex_transition(parent, writer, edge, ids, labels, safe) -> None:
-    where = f"edge {edge.label!r}"
-    crossing = _SPACEEX_CROSSING[edge.direction]
-    guard = [f"{writer.expression(edge.guard, f'the guard of {where}')} {crossing} 0"]
-    if edge.condition is not None:
-        guard.extend(writer.conjuncts(edge.condition, f"the condition of {where}"))
-    transition = ET.SubElement(
-        parent, "transition", source=ids[edge.source], target=ids[edge.target]
-    )
-    ET.SubElement(transition, "label").text = labels[edge.label]
-    ET.SubElement(transition, "guard").text = " & ".join(guard)
-    if edge.reset:
-        assignment = [
-            f"{safe[state]}' == " + writer.expression(value, f"the reset of {state!r} by {where}")
-            for state, value in edge.reset.items()
-        ]
-        ET.SubElement(transition, "assignment").text = " & ".join(assignment)
-
-
-def _spaceex_labels(automaton: Automaton, edges: Sequence[Edge], taken: set[str]) -> dict:
+def _spaceex_labels(edges: Sequence[Edge], taken: set[str]) -> dict[str, str]:
+    """``{edge label: SpaceEx label}``, checked to be reversible identifiers."""
     labels = {}
     for edge in edges:
         label = safe_label(edge.label)
@@ -548,13 +511,108 @@ def _spaceex_labels(automaton: Automaton, edges: Sequence[Edge], taken: set[str]
     return labels
 
 
-def _initially(automaton: Automaton, instance: str, names, safe, time, t_start) -> str:
-    """The ``initially`` setting of a SpaceEx configuration for this automaton."""
-    terms = [f"loc({instance})=={names[automaton.initial_mode]}"]
-    terms += [f"{safe[s]}=={value!r}" for s, value in automaton.initial_state.items()]
-    if time:
-        terms.append(f"t=={float(t_start)!r}")
-    return " & ".join(terms)
+class _SpaceExDocument:
+    """The names, ids and writer of one automaton's SpaceEx file, and its parts."""
+
+    def __init__(self, automaton: Automaton):
+        if automaton.inputs:
+            raise ModelError(
+                f"cannot export {automaton.name!r} to SpaceEx: it has inputs "
+                f"({', '.join(automaton.inputs)}); connect them first"
+            )
+        self.automaton = automaton
+        self.modes, self.edges = reachable(automaton)
+        self.names = _mode_names(automaton, self.modes, spaceex=True)
+        self.ids = {key: str(i) for i, key in enumerate(self.modes, start=1)}
+        self.safe = {
+            **_safe_names(automaton, automaton.states, "state"),
+            **_safe_names(automaton, automaton.parameters, "parameter"),
+            "t": "t",
+        }
+        self.labels = _spaceex_labels(self.edges, set(self.safe.values()))
+        self.writer = _SpaceExWriter(self.safe)
+        self.time = _uses_time(automaton, self.modes, self.edges)
+        self.base = _component_id(automaton.name)
+        self.variables = [self.safe[s] for s in automaton.states] + (["t"] if self.time else [])
+        self.constants = {self.safe[p]: v for p, v in automaton.parameters.items()}
+        self.label_names = list(dict.fromkeys(self.labels.values()))
+
+    def comment(self, t_start: float) -> ET.Element:
+        """A comment with the ``initially`` setting of a SpaceEx configuration."""
+        a, safe = self.automaton, self.safe
+        terms = [f"loc({self.base})=={self.names[a.initial_mode]}"]
+        terms += [f"{safe[s]}=={value!r}" for s, value in a.initial_state.items()]
+        if self.time:
+            terms.append(f"t=={float(t_start)!r}")
+        text = (
+            f" exported by hybridrill from {a.name!r}; a '.' in a name is written '__'. "
+            f'SpaceEx configuration: system = "system"; initially = "{" & ".join(terms)}" '
+        )
+        return ET.Comment(text.replace("--", "- -"))
+
+    def component(self, root: ET.Element) -> None:
+        """The base component: parameters, locations, transitions."""
+        component = ET.SubElement(root, "component", id=self.base)
+        for name in self.variables:
+            _param(component, name, "variable")
+        for name in self.constants:
+            _param(component, name, "constant")
+        for name in self.label_names:
+            _param(component, name, "label")
+        for key in self.modes:
+            self.location(component, key)
+        for edge in self.edges:
+            self.transition(component, edge)
+
+    def network(self, root: ET.Element) -> None:
+        """The network ``system``: the base component bound, parameters at their defaults."""
+        network = ET.SubElement(root, "component", id="system")
+        for name in self.variables:
+            _param(network, name, "variable")
+        for name in self.label_names:
+            _param(network, name, "label")
+        bind = ET.SubElement(network, "bind", component=self.base, **{"as": self.base})
+        for name in [*self.variables, *self.label_names]:
+            ET.SubElement(bind, "map", key=name).text = name
+        for name, value in self.constants.items():
+            ET.SubElement(bind, "map", key=name).text = repr(float(value))
+
+    def location(self, parent: ET.Element, key: Hashable) -> None:
+        """The ``<location>`` of mode ``key``: invariant and flow."""
+        mode, write = self.automaton.mode(key), self.writer
+        title = f"mode {_mode_title(self.automaton, key)!r}"
+        flows = [
+            f"{self.safe[s]}' == " + write.expression(e, f"the flow of state {s!r} in {title}")
+            for s, e in mode.flow.items()
+        ]
+        if self.time:
+            flows.append("t' == 1")
+        invariant = []
+        if mode.invariant is not None:
+            invariant = write.conjuncts(mode.invariant, f"the invariant of {title}")
+        location = ET.SubElement(parent, "location", id=self.ids[key], name=self.names[key])
+        if invariant:
+            ET.SubElement(location, "invariant").text = " & ".join(invariant)
+        if flows:
+            ET.SubElement(location, "flow").text = " & ".join(flows)
+
+    def transition(self, parent: ET.Element, edge: Edge) -> None:
+        """The ``<transition>`` of ``edge``: label, guard, assignment."""
+        where, write = f"edge {edge.label!r}", self.writer
+        crossing = _SPACEEX_CROSSING[edge.direction]
+        guard = [f"{write.expression(edge.guard, f'the guard of {where}')} {crossing} 0"]
+        if edge.condition is not None:
+            guard.extend(write.conjuncts(edge.condition, f"the condition of {where}"))
+        ends = {"source": self.ids[edge.source], "target": self.ids[edge.target]}
+        transition = ET.SubElement(parent, "transition", ends)
+        ET.SubElement(transition, "label").text = self.labels[edge.label]
+        ET.SubElement(transition, "guard").text = " & ".join(guard)
+        if edge.reset:
+            assignment = [
+                f"{self.safe[s]}' == " + write.expression(e, f"the reset of {s!r} by {where}")
+                for s, e in edge.reset.items()
+            ]
+            ET.SubElement(transition, "assignment").text = " & ".join(assignment)
 
 
 def to_spaceex(automaton: Automaton, *, t_start: float = 0.0) -> str:
@@ -598,56 +656,11 @@ def to_spaceex(automaton: Automaton, *, t_start: float = 0.0) -> str:
         edge, the state and the function; if a condition is not a conjunction of comparisons;
         if a name cannot be written as an identifier reversibly; if the automaton has inputs.
     """
-    if automaton.inputs:
-        raise ModelError(
-            f"cannot export {automaton.name!r} to SpaceEx: it has inputs "
-            f"({', '.join(automaton.inputs)}); connect them first"
-        )
-    modes, edges = reachable(automaton)
-    names = _mode_names(automaton, modes, spaceex=True)
-    safe = {
-        **_safe_names(automaton, automaton.states, "state"),
-        **_safe_names(automaton, automaton.parameters, "parameter"),
-        "t": "t",
-    }
-    labels = _spaceex_labels(automaton, edges, set(safe.values()))
-    writer = _SpaceExWriter(safe)
-    time = _uses_time(automaton, modes, edges)
-    ids = {key: str(i) for i, key in enumerate(modes, start=1)}
-    base = _component_id(automaton.name)
-    variables = [safe[s] for s in automaton.states] + (["t"] if time else [])
-    constants = [safe[p] for p in automaton.parameters]
-    label_names = list(dict.fromkeys(labels.values()))
-
+    document = _SpaceExDocument(automaton)
     root = ET.Element("sspaceex", xmlns=SPACEEX_NAMESPACE, version="0.2", math="SpaceEx")
-    comment = (
-        f" exported by hybridrill from {automaton.name!r}; a '.' in a name is written '__'. "
-        f'SpaceEx configuration: system = "system"; '
-        f'initially = "{_initially(automaton, base, names, safe, time, t_start)}" '
-    )
-    root.append(ET.Comment(comment.replace("--", "- -")))
-    component = ET.SubElement(root, "component", id=base)
-    for name in variables:
-        _param(component, name, "variable")
-    for name in constants:
-        _param(component, name, "constant")
-    for name in label_names:
-        _param(component, name, "label")
-    for key in modes:
-        _spaceex_location(component, writer, automaton, key, ids, names, safe, time)
-    for edge in edges:
-        _spaceex_transition(component, writer, edge, ids, labels, safe)
-
-    network = ET.SubElement(root, "component", id="system")
-    for name in variables:
-        _param(network, name, "variable")
-    for name in label_names:
-        _param(network, name, "label")
-    bind = ET.SubElement(network, "bind", component=base, **{"as": base})
-    for name in [*variables, *label_names]:
-        ET.SubElement(bind, "map", key=name).text = name
-    for name, value in zip(constants, automaton.parameters.values()):
-        ET.SubElement(bind, "map", key=name).text = repr(float(value))
+    root.append(document.comment(t_start))
+    document.component(root)
+    document.network(root)
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, "unicode") + "\n"
 
