@@ -37,7 +37,9 @@ def main() -> None:
     args = parser.parse_args()
     n = args.side
     grids = [parse_grid(f"Omega=4:20:{n}"), parse_grid(f"Wob0=0.1:2:{n}")]
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
+    print(
+        f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    )
     print(f"sweep: {n} x {n} points of {pathlib.Path(MODEL).name}, 100 s each, from rest")
     with tempfile.TemporaryDirectory() as folder:
         serial = timed("serial (jobs=1)", grids, folder)
@@ -45,8 +47,9 @@ def main() -> None:
         from distributed import LocalCluster
 
         with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
-            dask = timed("dask LocalCluster (2 workers)", grids, folder,
-                         scheduler=cluster.scheduler_address)
+            dask = timed(
+                "dask LocalCluster (2 workers)", grids, folder, scheduler=cluster.scheduler_address
+            )
     print(f"speed-up over serial: jobs=2 {serial / local:.2f}x, dask {serial / dask:.2f}x")
 
 

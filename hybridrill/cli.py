@@ -28,7 +28,13 @@ import os
 import sys
 from collections.abc import Sequence
 
-from .analysis import analyze_document, compare_documents, load_run_document, model_metrics
+from .analysis import (
+    Recorder,
+    analyze_document,
+    compare_documents,
+    load_run_document,
+    model_metrics,
+)
 from .errors import ModelError, SimulationStopped
 from .io.exports import FORMATS, export
 from .io.modelfile import load_model
@@ -99,6 +105,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--atol", type=_positive, help="absolute tolerance")
     run.add_argument("--method", choices=METHODS, help="integration method")
     run.add_argument("--json", action="store_true", help="print the result as JSON")
+    run.add_argument(
+        "--no-trajectory", action="store_true",
+        help="keep the mode trace and the metrics but not the dense trajectory (long runs)",
+    )
     run.add_argument(
         "--csv", metavar="FILE", help="write the outputs (or the states) sampled every --dt"
     )
@@ -217,6 +227,11 @@ def _run(args) -> int:
         raise ModelError("--dt goes with --csv FILE")
     model = load_model(args.model)
     parameters = _parameters(model, args.assignments)
+    if args.no_trajectory and args.csv:
+        raise ModelError("--csv needs the trajectory; it cannot go with --no-trajectory")
+    recorder = None
+    if args.no_trajectory and "bit" in model.automaton.components:
+        recorder = Recorder(model, parameters, args.t_end, args.window)
     code = EXIT_OK
     try:
         result = model.simulate(
@@ -225,10 +240,12 @@ def _run(args) -> int:
             rtol=args.rtol,
             atol=args.atol,
             method=args.method,
+            dense=False if args.no_trajectory else None,
+            observe=recorder,
         )
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
-    metrics = model_metrics(model, result, args.window)
+    metrics = model_metrics(model, result, args.window, recorder)
     if args.csv:
         try:
             write_csv(args.csv, result, args.dt, list(model.outputs) or None, model.outputs)

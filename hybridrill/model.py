@@ -73,6 +73,7 @@ class Model:
         *,
         parameters: Mapping[str, float] | None = None,
         t_end: float | None = None,
+        observe=None,
         **settings: object,
     ) -> Result:
         """Simulate the model; see :func:`hybridrill.simulate`.
@@ -83,6 +84,8 @@ class Model:
             Parameter values overriding the file's.
         t_end : float, optional
             End time overriding ``[simulation] t_end``.
+        observe : callable, optional
+            Called with every integration segment (see :func:`hybridrill.simulate`).
         **settings
             Simulation settings overriding the file's (``rtol=1e-10``).
         """
@@ -99,4 +102,5 @@ class Model:
             t_start=self.t_start,
             parameters=parameters,
             options=self.options(**settings),
+            observe=observe,
         )

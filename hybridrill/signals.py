@@ -14,18 +14,19 @@ import numpy as np
 from .compile import compile_automaton
 from .result import Result
 
-__all__ = ["signals", "resolve"]
+__all__ = ["signals", "evaluate", "resolve"]
 
 
-def resolve(result: Result, name: str, aliases: Mapping[str, str] | None = None) -> str:
-    """The state or output that ``name`` (possibly an alias) refers to.
+def resolve(automaton, name: str, aliases: Mapping[str, str] | None = None) -> str:
+    """The state or output of ``automaton`` (or of a result's) that ``name``, possibly an
+    alias, refers to.
 
     Raises
     ------
     KeyError
         If ``name`` is neither an alias, a state nor an output.
     """
-    automaton = result.automaton
+    automaton = getattr(automaton, "automaton", automaton)
     target = (aliases or {}).get(name, name)
     if target in automaton.states or target in automaton.output_names:
         return target
@@ -57,34 +58,55 @@ def signals(
     dict of str to numpy.ndarray
         One array per name, in the order given.
     """
-    automaton = result.automaton
     times = np.asarray(times, dtype=float)
-    targets = {name: resolve(result, name, aliases) for name in names}
-    states = result.trajectory(times) if times.size else np.empty((len(automaton.states), 0))
-    states = states.reshape(len(automaton.states), -1)
-    out: dict[str, np.ndarray] = {}
-    wanted = [t for t in targets.values() if t in automaton.output_names]
-    values = _outputs(result, wanted, times, states) if wanted else {}
-    for name, target in targets.items():
-        if target in automaton.states:
-            out[name] = states[automaton.states.index(target)]
-        else:
-            out[name] = values[target]
-    return out
-
-
-def _outputs(result, wanted, times, states) -> dict[str, np.ndarray]:
-    automaton = result.automaton
-    compiled = compile_automaton(automaton)
-    columns = [automaton.output_names.index(w) for w in wanted]
-    p = tuple(result.parameters[name] for name in automaton.parameters)
+    states = result.trajectory(times) if times.size else np.empty((len(result.states), 0))
+    states = states.reshape(len(result.states), -1)
     pieces = result.trajectory.pieces
     starts = np.array([piece.t_start for piece in pieces])
     which = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, None)
-    values = np.empty((len(wanted), times.size))
-    for index in np.unique(which):
-        kernel = compiled.mode(pieces[index].mode).outputs
-        for j in np.nonzero(which == index)[0]:
-            row = kernel(times[j], states[:, j], p)
-            values[:, j] = [row[c] for c in columns]
-    return {w: values[i] for i, w in enumerate(wanted)}
+    modes = [pieces[i].mode for i in which] if pieces else []
+    return evaluate(result.automaton, result.parameters, names, times, states, modes, aliases)
+
+
+def evaluate(
+    automaton,
+    parameters: Mapping[str, float],
+    names: Sequence[str],
+    times: np.ndarray,
+    states: np.ndarray,
+    modes: Sequence,
+    aliases: Mapping[str, str] | None = None,
+) -> dict[str, np.ndarray]:
+    """Signals at given times from the states and modes there.
+
+    Parameters
+    ----------
+    automaton : Automaton
+    parameters : mapping
+        The parameter values of the run.
+    names : sequence of str
+        States, outputs, or aliases of them.
+    times : numpy.ndarray
+    states : numpy.ndarray
+        The states at ``times``, shape ``(n_states, len(times))``.
+    modes : sequence
+        The mode at each time (its outputs are used there).
+    """
+    targets = {name: resolve(automaton, name, aliases) for name in names}
+    wanted = [t for t in dict.fromkeys(targets.values()) if t in automaton.output_names]
+    values: dict[str, np.ndarray] = {}
+    if wanted:
+        compiled = compile_automaton(automaton)
+        columns = [automaton.output_names.index(w) for w in wanted]
+        p = tuple(float(parameters[name]) for name in automaton.parameters)
+        table = np.empty((len(wanted), len(times)))
+        for j, (time, mode) in enumerate(zip(times, modes)):
+            row = compiled.mode(mode).outputs(time, states[:, j], p)
+            table[:, j] = [row[c] for c in columns]
+        values = {w: table[i] for i, w in enumerate(wanted)}
+    return {
+        name: states[automaton.states.index(target)]
+        if target in automaton.states
+        else values[target]
+        for name, target in targets.items()
+    }

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Hashable, Mapping
+from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,6 +60,7 @@ def simulate(
     initial_state: Mapping[str, float] | None = None,
     initial_mode: Hashable | None = None,
     options: SimulationOptions | None = None,
+    observe: Callable[[Piece], None] | None = None,
     **settings: object,
 ) -> Result:
     """Simulate a hybrid automaton from ``t_start`` to ``t_end``.
@@ -80,6 +81,10 @@ def simulate(
         The initial mode, overriding the automaton's.
     options : SimulationOptions, optional
         Settings; individual settings may also be given as keywords (``rtol=1e-10``).
+    observe : callable, optional
+        Called with every integration segment (a :class:`~hybridrill.result.Piece` with its
+        dense output) as soon as it is done, in time order; so that a run that keeps no dense
+        output (``dense=False``) can still be measured (:class:`hybridrill.analysis.Recorder`).
 
     Returns
     -------
@@ -109,6 +114,7 @@ def simulate(
     options = with_settings(options, settings)
     t_start, t_end = _span(t_start, t_end)
     run = _Run(automaton, t_start, t_end, parameters, initial_state, initial_mode, options)
+    run.observe = observe
     return run.execute()
 
 
@@ -173,6 +179,7 @@ class _Run:
         self.counters = Counters()
         self.pieces: list[Piece] = []
         self.segments: list[Segment] = []
+        self.observe: Callable[[Piece], None] | None = None
         self.limits = EventLimits(options.max_events, options.max_event_rate, options.rate_window)
         self._open: tuple[Hashable, float, np.ndarray] | None = None
         self._compile_before = self.compiled.compile_seconds
@@ -440,7 +447,10 @@ class _Run:
         self.counters.n_rhs += int(nfev)
         self.counters.n_steps += max(len(t) - 1, 0)
         if len(t) > 1:
-            self.pieces.append(Piece(mode, t, y, sol.sol if self.options.dense else None))
+            piece = Piece(mode, t, y, sol.sol)
+            if self.observe is not None:
+                self.observe(piece)
+            self.pieces.append(piece if self.options.dense else Piece(mode, t, y, None))
 
     def crossings(self, outcome: _Outcome, events: list[SegmentEvent]) -> list[SegmentEvent]:
         """The events that happened at the instant the segment stopped."""

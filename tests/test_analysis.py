@@ -111,3 +111,15 @@ def test_plot_command(tmp_path, capsys):
     assert main(["plot", str(EXAMPLES / "bouncing_ball.toml"), "--out", str(ball)]) == 3
     assert ball.exists()
     capsys.readouterr()
+
+
+def test_metrics_without_the_trajectory_are_the_same(navarro, capsys):
+    from hybridrill.analysis import Recorder
+
+    full = model_metrics(navarro, navarro.simulate())
+    recorder = Recorder(navarro)
+    light_run = navarro.simulate(dense=False, observe=recorder)
+    assert all(piece.sol is None for piece in light_run.trajectory.pieces)
+    assert model_metrics(navarro, light_run, recorder=recorder) == full
+    assert main(["run", str(NAVARRO), "--json", "--no-trajectory"]) == 0
+    assert json.loads(capsys.readouterr().out)["metrics"] == json.loads(json.dumps(full))

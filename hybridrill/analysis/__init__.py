@@ -13,6 +13,7 @@ from .compare import compare_runs, first_divergence, metric_differences
 from .document import analyze_document, compare_documents, load_run_document
 from .metrics import (
     CLASSES,
+    Recorder,
     classify,
     default_window,
     drillstring_metrics,
@@ -33,6 +34,7 @@ __all__ = [
     "load_run_document",
     "metric_differences",
     "CLASSES",
+    "Recorder",
     "Phase",
     "classify",
     "compare_runs",

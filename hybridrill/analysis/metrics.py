@@ -7,7 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..result import Result
-from ..signals import signals
+from ..signals import evaluate, signals
 from .phases import component_phases, stick_onsets, trace_statistics
 
 __all__ = [
@@ -18,6 +18,7 @@ __all__ = [
     "drillstring_metrics",
     "classify",
     "model_metrics",
+    "Recorder",
 ]
 
 CLASSES = ("steady_slip", "stick_slip", "stuck", "irregular", "unfinished")
@@ -90,17 +91,27 @@ def drillstring_metrics(
         ``speed_ratio`` (``bit_speed_max`` over the mean surface speed), and
         ``torque_fluctuation_NAME`` (``(max - min)/|mean|``) for each of ``torques``.
     """
-    t0, t1 = default_window(result) if window is None else window
-    t0, t1 = max(t0, result.t_start), min(t1, result.t_final)
-    if not t1 > t0:
-        raise ValueError(f"the window [{t0:g}, {t1:g}] holds no part of the run")
-    phases = component_phases(result.trace, bit)
-    stats = trace_statistics(phases, (t0, t1))
-    onsets = stats["stick_onsets"]
+    t0, t1 = _clip(result, window)
     steps = result.t[(result.t >= t0) & (result.t <= t1)]
     times = np.union1d(np.linspace(t0, t1, samples), steps)
     names = [speed, *([surface_speed] if surface_speed else []), *(torques or {}).values()]
     values = signals(result, list(dict.fromkeys(names)), times, aliases)
+    return _metrics(result, (t0, t1), bit, times, values, speed, surface_speed, torques)
+
+
+def _clip(result: Result, window: tuple[float, float] | None) -> tuple[float, float]:
+    t0, t1 = default_window(result) if window is None else window
+    t0, t1 = max(t0, result.t_start), min(t1, result.t_final)
+    if not t1 > t0:
+        raise ValueError(f"the window [{t0:g}, {t1:g}] holds no part of the run")
+    return t0, t1
+
+
+def _metrics(result, window, bit, times, values, speed, surface_speed, torques) -> dict:
+    """The metrics from the bit's phases and the signals sampled over the window."""
+    t0, t1 = window
+    stats = trace_statistics(component_phases(result.trace, bit), (t0, t1))
+    onsets = stats["stick_onsets"]
     high, low, mean = _extremes_and_mean(values[speed], times)
     metrics = {
         "window": [float(t0), float(t1)],
@@ -146,44 +157,148 @@ def classify(result: Result, metrics: Mapping) -> str:
     return "irregular"
 
 
-def model_metrics(model, result: Result, window: tuple[float, float] | None = None) -> dict:
-    """:func:`drillstring_metrics` and the ``classification`` for a model with a Karnopp ``bit``
-    component, else ``{}``.
-
-    The signals are the model's aliases ``omega_b``, ``omega_r``, ``T_b`` and ``u`` where it has
-    them, else ``bit.omega``, ``table.omega``, ``bit.T_b`` and ``pid.torque`` where they exist.
-    Runs that kept no dense output, or whose window holds no part of the run, give ``{}``.
-    """
+def _choice(model) -> tuple[str, str | None, dict[str, str]] | None:
+    """The bit speed, surface speed and torques a model's metrics use (``None``: no bit)."""
     automaton = model.automaton
     if "bit" not in automaton.components or "bit.omega" not in automaton.states:
-        return {}
-    if any(piece.sol is None for piece in result.trajectory.pieces):
-        return {}
+        return None
     known = {*model.outputs, *automaton.states, *automaton.output_names}
 
     def pick(alias: str, flat: str) -> str | None:
         return alias if alias in model.outputs else flat if flat in known else None
 
-    surface = pick("omega_r", "table.omega")
-    torques = {
-        n: s
-        for n, s in (("T_b", pick("T_b", "bit.T_b")), ("u", pick("u", "pid.torque")))
-        if s is not None
-    }
+    torques = {n: pick(a, f) for n, a, f in (("T_b", "T_b", "bit.T_b"), ("u", "u", "pid.torque"))}
+    return (
+        pick("omega_b", "bit.omega"),
+        pick("omega_r", "table.omega"),
+        {n: s for n, s in torques.items() if s is not None},
+    )
+
+
+def model_metrics(
+    model, result: Result, window: tuple[float, float] | None = None, recorder=None
+) -> dict:
+    """:func:`drillstring_metrics`, the ``classification`` and the ``return_map`` for a model
+    with a Karnopp ``bit`` component, else ``{}``.
+
+    The signals are the model's aliases ``omega_b``, ``omega_r``, ``T_b`` and ``u`` where it has
+    them, else ``bit.omega``, ``table.omega``, ``bit.T_b`` and ``pid.torque`` where they exist.
+    A run that kept no dense output is measured from the :class:`Recorder` that observed it
+    (``{}`` without one); a window that holds no part of the run gives ``{}``.
+    """
+    choice = _choice(model)
+    if choice is None:
+        return {}
+    speed, surface, torques = choice
     try:
-        metrics = drillstring_metrics(
-            result,
-            window,
-            speed=pick("omega_b", "bit.omega"),
-            surface_speed=surface,
-            torques=torques,
-            aliases=model.outputs,
-        )
+        if recorder is not None:
+            metrics = recorder.metrics(result)
+        elif any(piece.sol is None for piece in result.trajectory.pieces):
+            return {}
+        else:
+            metrics = drillstring_metrics(
+                result,
+                window,
+                speed=speed,
+                surface_speed=surface,
+                torques=torques,
+                aliases=model.outputs,
+            )
     except ValueError:  # the window holds no part of the run
         return {}
     metrics["classification"] = classify(result, metrics)
     metrics["return_map"] = return_map(result, (metrics["window"][0], metrics["window"][1]))
     return metrics
+
+
+class Recorder:
+    """Samples a run's signals as it goes, for the metrics of a run that keeps no trajectory.
+
+    Pass it as ``observe=`` to :meth:`Model.simulate <hybridrill.model.Model.simulate>` (with
+    ``dense=False``): it samples each segment's dense output before the simulator drops it, at
+    the same times :func:`drillstring_metrics` would use, and keeps only those samples. Then
+    ``model_metrics(model, result, recorder=recorder)``.
+
+    Parameters
+    ----------
+    model : Model
+        A model with a Karnopp ``bit`` component.
+    parameters : mapping, optional
+        The parameter values the run uses (those passed to ``simulate``).
+    t_end : float, optional
+        The run's end time (default: the model's); the default window is the second half.
+    window : (float, float), optional
+    samples : int
+        As for :func:`drillstring_metrics`.
+    """
+
+    def __init__(
+        self,
+        model,
+        parameters=None,
+        t_end: float | None = None,
+        window=None,
+        samples: int = 20001,
+    ):
+        choice = _choice(model)
+        if choice is None:
+            raise ValueError("a Recorder needs a model with a Karnopp bit component")
+        self.speed, self.surface, self.torques = choice
+        self.model = model
+        self.parameters = {**model.automaton.parameters, **(parameters or {})}
+        t_end = model.t_end if t_end is None else t_end
+        self.window = window or (0.5 * (model.t_start + t_end), t_end)
+        self.grid = np.linspace(self.window[0], self.window[1], samples)
+        self.names = list(
+            dict.fromkeys(
+                [self.speed, *([self.surface] if self.surface else []), *self.torques.values()]
+            )
+        )
+        self._times: list[np.ndarray] = []
+        self._values: list[dict[str, np.ndarray]] = []
+        self._last = None  # the last segment: its end time belongs to the next one
+
+    def __call__(self, piece) -> None:
+        if self._last is not None:
+            self._sample(self._last, closed=False)
+        self._last = piece
+
+    def _sample(self, piece, closed: bool) -> None:
+        t0, t1 = self.window
+        a, b = piece.t_start, piece.t_end
+        inside = (self.grid >= a) & ((self.grid <= b) if closed else (self.grid < b))
+        steps = piece.t[(piece.t >= t0) & (piece.t <= t1)]
+        steps = steps[(steps >= a) & ((steps <= b) if closed else (steps < b))]
+        times = np.union1d(self.grid[inside], steps)
+        if times.size == 0:
+            return
+        states = np.asarray(piece.sol(times)).reshape(len(self.model.automaton.states), -1)
+        values = evaluate(
+            self.model.automaton,
+            self.parameters,
+            self.names,
+            times,
+            states,
+            [piece.mode] * len(times),
+            self.model.outputs,
+        )
+        self._times.append(times)
+        self._values.append(values)
+
+    def metrics(self, result: Result) -> dict:
+        """The metrics of the finished run ``result`` (that this recorder observed)."""
+        if self._last is not None:
+            self._sample(self._last, closed=True)
+            self._last = None
+        t0, t1 = _clip(result, self.window)
+        times = np.concatenate(self._times) if self._times else np.empty(0)
+        keep = (times >= t0) & (times <= t1)
+        if keep.sum() < 2:
+            raise ValueError("the run has no samples in the window")
+        values = {n: np.concatenate([v[n] for v in self._values])[keep] for n in self.names}
+        return _metrics(
+            result, (t0, t1), "bit", times[keep], values, self.speed, self.surface, self.torques
+        )
 
 
 def return_map(result: Result, window: tuple[float, float], bit: str = "bit") -> dict | None:
