@@ -84,29 +84,37 @@ def _window(text: str) -> tuple[float, float]:
     return window
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of the ``hybridrill`` command."""
-    parser = _Parser(prog="hybridrill", description="Hybrid-automaton drillstring models.")
-    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    run = commands.add_parser("run", help="simulate a model file")
-    run.add_argument("model", help="the model file (TOML)")
-    run.add_argument(
+def _with_model(
+    parser: argparse.ArgumentParser, set_help: str = "override a parameter (repeatable)"
+) -> argparse.ArgumentParser:
+    """Add the model file, ``--set NAME=VALUE`` and ``--t-end`` to a subcommand."""
+    parser.add_argument("model", help="the model file (TOML)")
+    parser.add_argument(
         "--set",
         dest="assignments",
         action="append",
         type=_assignment,
         default=[],
         metavar="NAME=VALUE",
-        help="override a parameter (repeatable)",
+        help=set_help,
     )
-    run.add_argument("--t-end", type=float, help="end time (default: the file's)")
+    parser.add_argument("--t-end", type=float, help="end time (default: the file's)")
+    return parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``hybridrill`` command."""
+    parser = _Parser(prog="hybridrill", description="Hybrid-automaton drillstring models.")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = _with_model(commands.add_parser("run", help="simulate a model file"))
     run.add_argument("--rtol", type=_positive, help="relative tolerance")
     run.add_argument("--atol", type=_positive, help="absolute tolerance")
     run.add_argument("--method", choices=METHODS, help="integration method")
     run.add_argument("--json", action="store_true", help="print the result as JSON")
     run.add_argument(
-        "--no-trajectory", action="store_true",
+        "--no-trajectory",
+        action="store_true",
         help="keep the mode trace and the metrics but not the dense trajectory (long runs)",
     )
     run.add_argument(
@@ -144,23 +152,16 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--out", metavar="FILE", help="the file to write (default: stdout)")
     export.set_defaults(handler=_export)
 
-    plot = commands.add_parser("plot", help="draw a run: signals, mode timeline, phase portrait")
-    plot.add_argument("model", help="the model file (TOML)")
-    plot.add_argument(
-        "--set",
-        dest="assignments",
-        action="append",
-        type=_assignment,
-        default=[],
-        metavar="NAME=VALUE",
-        help="override a parameter (repeatable)",
+    plot = _with_model(
+        commands.add_parser("plot", help="draw a run: signals, mode timeline, phase portrait")
     )
-    plot.add_argument("--t-end", type=float, help="end time (default: the file's)")
     plot.add_argument("--out", required=True, metavar="PNG", help="the picture to write")
     plot.set_defaults(handler=_plot)
 
-    sweep = commands.add_parser("sweep", help="run a model over a parameter grid")
-    sweep.add_argument("model", help="the model file (TOML)")
+    sweep = _with_model(
+        commands.add_parser("sweep", help="run a model over a parameter grid"),
+        set_help="fix a parameter for every point (repeatable)",
+    )
     sweep.add_argument(
         "--grid",
         action="append",
@@ -168,16 +169,6 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="NAME=A:B:N",
         help="a parameter and N evenly spaced values from A to B (repeatable)",
     )
-    sweep.add_argument(
-        "--set",
-        dest="assignments",
-        action="append",
-        type=_assignment,
-        default=[],
-        metavar="NAME=VALUE",
-        help="fix a parameter for every point (repeatable)",
-    )
-    sweep.add_argument("--t-end", type=float, help="end time (default: the file's)")
     sweep.add_argument("--window", type=_window, metavar="T0:T1", help="metrics window")
     sweep.add_argument("--jobs", type=int, default=1, help="local processes (default 1)")
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler")
