@@ -167,7 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         required=True,
         metavar="NAME=A:B:N",
-        help="a parameter and N evenly spaced values from A to B (repeatable)",
+        help="a parameter and N evenly spaced values from A to B, or NAME=V (repeatable)",
     )
     sweep.add_argument("--window", type=_window, metavar="T0:T1", help="metrics window")
     sweep.add_argument("--jobs", type=int, default=1, help="local processes (default 1)")
@@ -292,6 +292,8 @@ def _show(args) -> int:
 
 def _analyze(args) -> int:
     first = load_run_document(args.result)
+    if args.other is not None and args.window is not None:
+        raise ModelError("--window goes with one result; a comparison uses the runs' own metrics")
     if args.other is not None:
         report = compare_documents(first, load_run_document(args.other))
         if args.json:
@@ -303,9 +305,11 @@ def _analyze(args) -> int:
                 a, b, d = report["a"][key], report["b"][key], report["difference"][key]
                 print(f"{key:<28} {a:>14.6g} {b:>14.6g} {d:>16.6g}")
         when = report["first_divergence"]
-        print(
-            "the bit's mode traces " + ("never part" if when is None else f"part at t = {when:.9g}")
-        )
+        if report["component"] is None:
+            print("the two runs have no component with modes in common to compare")
+        else:
+            part = "never part" if when is None else f"part at t = {when:.9g}"
+            print(f"the mode traces of {report['component']} {part}")
         return EXIT_OK
     report = analyze_document(first, args.window)
     if args.json:
@@ -387,7 +391,10 @@ def _sweep(args) -> int:
     if args.plot:
         from .plotting import stability_map
 
-        stability_map(args.out, args.plot, model=model)
+        try:
+            stability_map(args.out, args.plot, model=model, parameters=sweep.fixed)
+        except ValueError as exc:
+            raise ModelError(f"--plot: {exc}") from None
         print(f"wrote {args.plot}")
     return EXIT_OK
 

@@ -20,7 +20,15 @@ from .analysis import component_phases  # noqa: E402
 from .result import Result  # noqa: E402
 from .signals import signals  # noqa: E402
 
-__all__ = ["Panel", "MODE_COLOURS", "shade_modes", "plot_panels"]
+__all__ = [
+    "Panel",
+    "MODE_COLOURS",
+    "CLASS_COLOURS",
+    "shade_modes",
+    "plot_panels",
+    "plot_run",
+    "stability_map",
+]
 
 MODE_COLOURS: Mapping[str, str] = {
     "stick": "#d62728",
@@ -154,6 +162,7 @@ def stability_map(
     path: str | os.PathLike,
     *,
     model=None,
+    parameters: Mapping[str, float] | None = None,
     boundary: bool = True,
     marks: Sequence[tuple[float, float, str]] = (),
     title: str = "",
@@ -172,13 +181,20 @@ def stability_map(
         The swept model; with it, and axes ``Omega`` and a weight on bit, the boundary
         ``Omega*(Wob)`` of :func:`hybridrill.stability.hopf_boundary` is drawn (steady slip is
         linearly unstable to its left).
+    parameters : mapping, optional
+        The parameters the sweep fixed (``--set``), for the boundary.
     marks : sequence of (x, y, label)
         Points to mark (e.g. the paper's cases).
+
+    Raises
+    ------
+    ValueError
+        If the sweep is not over two parameters.
     """
     from .stability import hopf_boundary
     from .sweep import read_rows
 
-    header, rows = read_rows(results)
+    header, rows = read_rows(results, repair=False)
     axes = header[: header.index("status")]
     if len(axes) != 2:
         raise ValueError(f"a stability map needs a sweep over two parameters, got {axes}")
@@ -208,7 +224,11 @@ def stability_map(
         wobs = np.linspace(ys[0], ys[-1], 60)
         omegas = [
             hopf_boundary(
-                model.automaton, w, (max(xs[0] / 4, 1e-3), xs[-1] * 2), wob_parameter=yname
+                model.automaton,
+                w,
+                (max(xs[0] / 4, 1e-3), xs[-1] * 2),
+                wob_parameter=yname,
+                parameters=parameters,
             )
             for w in wobs
         ]
@@ -252,14 +272,14 @@ def _timeline(ax, result: Result) -> None:
     components = [
         c for c in result.automaton.components if len({s.label[c] for s in result.trace}) > 1
     ] or list(result.automaton.components)
-    palette = plt.get_cmap("tab10")
+    palette = [plt.get_cmap("tab10")(i) for i in (0, 4, 5, 6, 7, 8, 9)]  # not the mode colours
     seen: dict[str, int] = {}
     legend: dict[str, object] = {}
     for row, component in enumerate(components):
         for phase in component_phases(result.trace, component):
             colour = MODE_COLOURS.get(phase.mode)
             if colour is None:
-                colour = palette(seen.setdefault(phase.mode, len(seen)) % 10)
+                colour = palette[seen.setdefault(phase.mode, len(seen)) % len(palette)]
             ax.broken_barh([(phase.t_start, phase.duration)], (row - 0.4, 0.8), color=colour)
             legend[phase.mode] = colour
     handles = [matplotlib.patches.Patch(color=c, label=m) for m, c in legend.items()]

@@ -235,14 +235,15 @@ def hopf_boundary(
     *,
     wob_parameter: str = "Wob0",
     parameters: Mapping[str, float] | None = None,
+    reference: str = "Omega",
 ) -> float | None:
     """The reference speed ``Omega*`` at which steady slip loses stability, at weight on bit
     ``wob``: steady slip is unstable below it. ``None`` if stability does not change in
-    ``omega_range``."""
+    ``omega_range``. ``parameters`` fixes the others; ``reference`` names the speed."""
     values = {**(parameters or {}), wob_parameter: wob}
 
     def growth(omega: float) -> float:
-        return steady_slip(automaton, {**values, "Omega": omega}).growth
+        return steady_slip(automaton, {**values, reference: omega}, reference=reference).growth
 
     low, high = omega_range
     g_low, g_high = growth(low), growth(high)

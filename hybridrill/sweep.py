@@ -2,7 +2,9 @@
 
 Each grid point is one run from the model's initial state; its row (the parameters, the status,
 the classification and every drillstring metric) is appended to a CSV file as soon as the point
-finishes. Running the same sweep again resumes it: the points already in the file are skipped.
+finishes. Running the same sweep again resumes it: the points already in the file are skipped;
+the sweep's settings are kept beside it (``OUT.sweep.json``) so that a sweep with other settings
+does not mix its rows in.
 A point whose run fails is recorded with its error and does not stop the sweep.
 
 Executors:
@@ -18,6 +20,7 @@ from __future__ import annotations
 
 import csv
 import itertools
+import json
 import math
 import os
 import time
@@ -164,9 +167,11 @@ def _flatten(metrics: Mapping) -> dict:
 
 
 # -- the results file --------------------------------------------------------------------------
-def read_rows(path: str | os.PathLike) -> tuple[list[str], list[dict[str, str]]]:
+def read_rows(
+    path: str | os.PathLike, repair: bool = True
+) -> tuple[list[str], list[dict[str, str]]]:
     """The header and complete rows of a results file. A last line cut short (a sweep killed
-    while writing it) is removed from the file."""
+    while writing it) is left out, and with ``repair`` removed from the file."""
     with open(path, newline="") as handle:
         text = handle.read()
     lines = text.splitlines(keepends=True)
@@ -179,7 +184,7 @@ def read_rows(path: str | os.PathLike) -> tuple[list[str], list[dict[str, str]]]
         if not line.endswith("\n") or len(fields) != len(header):
             break
         good.append(line)
-    if len(good) != len(lines):
+    if repair and len(good) != len(lines):
         with open(path, "w", newline="") as handle:
             handle.writelines(good)
     rows = list(csv.DictReader(good))
@@ -231,9 +236,41 @@ class Sweep:
         """Every point of the grid."""
         return list(itertools.product(*(g.values for g in self.grids)))
 
+    @property
+    def description(self) -> dict:
+        """What makes two sweeps the same: kept beside the results (``OUT.sweep.json``)."""
+        return {
+            "model": os.path.abspath(self.model_path),
+            "grids": {g.name: list(g.values) for g in self.grids},
+            "fixed": dict(self.fixed),
+            "t_end": self.t_end,
+            "window": list(self.window) if self.window else None,
+            "settings": {k: repr(v) for k, v in self.settings.items()},
+        }
+
+    def _check_description(self) -> None:
+        path = f"{self.out}.sweep.json"
+        if os.path.exists(path):
+            with open(path) as handle:
+                before = json.load(handle)
+            if before != self.description:
+                changed = sorted(
+                    k for k in self.description if before.get(k) != self.description[k]
+                )
+                raise ModelError(
+                    f"{self.out} holds a sweep with other settings ({', '.join(changed)} "
+                    f"differ, see {path}); give another --out or remove both files"
+                )
+        elif os.path.exists(self.out) and os.path.getsize(self.out) > 0:
+            raise ModelError(
+                f"{self.out} exists but was not written by this sweep ({path} "
+                "is missing); give another --out"
+            )
+
     def pending(self) -> list[tuple[float, ...]]:
         """The points not yet in the results file."""
         done: set[tuple[str, ...]] = set()
+        self._check_description()
         if os.path.exists(self.out) and os.path.getsize(self.out) > 0:
             header, rows = read_rows(self.out)
             if header != self.columns:
@@ -265,6 +302,9 @@ class Sweep:
         total = len(self.points())
         done = total - len(todo)
         new = not os.path.exists(self.out) or os.path.getsize(self.out) == 0
+        if new:
+            with open(f"{self.out}.sweep.json", "w") as handle:
+                json.dump(self.description, handle, indent=1)
         with open(self.out, "a", newline="") as handle:
             writer = csv.DictWriter(handle, self.columns, extrasaction="ignore")
             if new:

@@ -59,7 +59,7 @@ def test_unknown_parameters_and_other_sweeps_are_refused(tmp_path):
         Sweep(NAVARRO, [parse_grid("Omgea=1:2:2")], str(tmp_path / "r.csv"))
     out = tmp_path / "r.csv"
     Sweep(SPRING, [parse_grid("k=0.07:0.08:2")], str(out), t_end=10.0).run()
-    with pytest.raises(ModelError, match="holds another sweep"):
+    with pytest.raises(ModelError, match="holds a sweep with other settings"):
         Sweep(SPRING, [parse_grid("J=0.03:0.04:2")], str(out), t_end=10.0).pending()
 
 
@@ -163,3 +163,14 @@ def test_sweep_command_with_plot(tmp_path, capsys):
     header = next(csv.reader(open(out)))
     assert header[:4] == ["Omega", "Wob0", "status", "classification"]
     assert os.path.getsize(out) > 0
+
+
+def test_a_sweep_with_other_settings_is_not_mixed_in(tmp_path):
+    out = tmp_path / "r.csv"
+    grids = [parse_grid("Omega=10:20:2")]
+    Sweep(NAVARRO, grids, str(out), t_end=30.0).run()
+    with pytest.raises(ModelError, match="t_end differ"):
+        Sweep(NAVARRO, grids, str(out), t_end=60.0).run()
+    with pytest.raises(ModelError, match="fixed differ"):
+        Sweep(NAVARRO, grids, str(out), t_end=30.0, fixed={"Kw": 0.1}).run()
+    assert Sweep(NAVARRO, grids, str(out), t_end=30.0).run() == (0, 2)

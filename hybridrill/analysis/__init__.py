@@ -13,11 +13,14 @@ from .compare import compare_runs, first_divergence, metric_differences
 from .document import analyze_document, compare_documents, load_run_document
 from .metrics import (
     CLASSES,
+    PERIODIC_CV,
+    STEADY_SEVERITY,
     Recorder,
     classify,
     default_window,
     drillstring_metrics,
     model_metrics,
+    return_map,
 )
 from .phases import (
     Phase,
@@ -34,7 +37,10 @@ __all__ = [
     "load_run_document",
     "metric_differences",
     "CLASSES",
+    "PERIODIC_CV",
+    "STEADY_SEVERITY",
     "Recorder",
+    "return_map",
     "Phase",
     "classify",
     "compare_runs",

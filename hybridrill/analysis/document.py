@@ -55,7 +55,16 @@ def _components(document: dict) -> list[str]:
 
 
 def analyze_document(document: dict, window: tuple[float, float] | None = None) -> dict:
-    """Trace statistics of every component that changes mode, and the run's metrics."""
+    """Trace statistics of every component that changes mode, and the run's metrics.
+
+    ``window`` is clipped to the run.
+    """
+    segments = document["segments"]
+    if window is not None and segments:
+        start, end = float(segments[0]["t_start"]), float(segments[-1]["t_end"])
+        window = (max(window[0], start), min(window[1], end))
+        if not window[1] > window[0]:
+            raise ModelFileError(f"the window holds no part of the run [{start:g}, {end:g}]")
     return {
         "model": document.get("model"),
         "status": document.get("status"),
@@ -68,11 +77,17 @@ def analyze_document(document: dict, window: tuple[float, float] | None = None) 
 
 def compare_documents(a: dict, b: dict, component: str = "bit") -> dict:
     """Two saved runs side by side: their metrics, ``b - a``, and where ``component``'s mode
-    traces part (``first_divergence``; needs the component in both)."""
+    traces part (``first_divergence``). Without ``component`` in both runs, the first component
+    that changes mode in both is compared; ``component`` in the report says which (``None``:
+    none)."""
+    common = [c for c in _components(a) if c in _components(b)]
+    if component not in common:
+        component = common[0] if common else None
     divergence = None
-    if component in _components(a) and component in _components(b):
+    if component is not None:
         divergence = first_divergence(_phases(a, component), _phases(b, component))
     return {
+        "component": component,
         "a": a.get("metrics", {}),
         "b": b.get("metrics", {}),
         "difference": metric_differences(a.get("metrics", {}), b.get("metrics", {})),

@@ -18,6 +18,7 @@ __all__ = [
     "drillstring_metrics",
     "classify",
     "model_metrics",
+    "return_map",
     "Recorder",
 ]
 
@@ -215,9 +216,11 @@ class Recorder:
     """Samples a run's signals as it goes, for the metrics of a run that keeps no trajectory.
 
     Pass it as ``observe=`` to :meth:`Model.simulate <hybridrill.model.Model.simulate>` (with
-    ``dense=False``): it samples each segment's dense output before the simulator drops it, at
-    the same times :func:`drillstring_metrics` would use, and keeps only those samples. Then
-    ``model_metrics(model, result, recorder=recorder)``.
+    ``dense=False``): it samples each segment's dense output before the simulator drops it, and
+    keeps only the samples. Then ``model_metrics(model, result, recorder=recorder)`` gives the
+    metrics of :func:`drillstring_metrics` from the same samples: for a run that completes, the
+    same numbers; for one that stops early, over the second half of what it ran, from the
+    samples it has there (the solver's steps and a uniform grid over the planned run).
 
     Parameters
     ----------
@@ -247,8 +250,15 @@ class Recorder:
         self.model = model
         self.parameters = {**model.automaton.parameters, **(parameters or {})}
         t_end = model.t_end if t_end is None else t_end
-        self.window = window or (0.5 * (model.t_start + t_end), t_end)
-        self.grid = np.linspace(self.window[0], self.window[1], samples)
+        self.window = window
+        planned = window or (0.5 * (model.t_start + t_end), t_end)
+        # the samples of the planned window (those of drillstring_metrics), and as many over
+        # the whole run, for a run that stops early and is measured over its own second half
+        self.grid = np.union1d(
+            np.linspace(planned[0], planned[1], samples),
+            np.linspace(model.t_start, t_end, samples),
+        )
+        self._samples = samples
         self.names = list(
             dict.fromkeys(
                 [self.speed, *([self.surface] if self.surface else []), *self.torques.values()]
@@ -264,11 +274,9 @@ class Recorder:
         self._last = piece
 
     def _sample(self, piece, closed: bool) -> None:
-        t0, t1 = self.window
         a, b = piece.t_start, piece.t_end
         inside = (self.grid >= a) & ((self.grid <= b) if closed else (self.grid < b))
-        steps = piece.t[(piece.t >= t0) & (piece.t <= t1)]
-        steps = steps[(steps >= a) & ((steps <= b) if closed else (steps < b))]
+        steps = piece.t[(piece.t >= a) & ((piece.t <= b) if closed else (piece.t < b))]
         times = np.union1d(self.grid[inside], steps)
         if times.size == 0:
             return
@@ -292,7 +300,10 @@ class Recorder:
             self._last = None
         t0, t1 = _clip(result, self.window)
         times = np.concatenate(self._times) if self._times else np.empty(0)
+        # the samples drillstring_metrics would take: its grid over the window, and the steps
+        grid = np.linspace(t0, t1, self._samples)
         keep = (times >= t0) & (times <= t1)
+        keep &= np.isin(times, grid) | np.isin(times, result.t)
         if keep.sum() < 2:
             raise ValueError("the run has no samples in the window")
         values = {n: np.concatenate([v[n] for v in self._values])[keep] for n in self.names}

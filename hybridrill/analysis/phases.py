@@ -72,7 +72,9 @@ def trace_statistics(phases: list[Phase], window: tuple[float, float] | None = N
     phases : list of Phase
         One component's phases (:func:`component_phases`).
     window : (float, float), optional
-        Restrict to phases that start in ``[T0, T1]`` (time in mode: the overlap with it).
+        Restrict to ``[T0, T1]``: time in mode is each phase's overlap with it, transitions and
+        stick onsets are those that happen in it, dwell statistics use the complete phases
+        inside it.
 
     Returns
     -------
