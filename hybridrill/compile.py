@@ -31,10 +31,11 @@ import sympy as sp
 
 from .automaton import Automaton, Edge
 from .codegen import Argument, generate
-from .guards.surfaces import freeze
+from .guards.surfaces import Surface, freeze
 from .symbolic import t as TIME
 
 __all__ = [
+    "NotSlidable",
     "CompiledAutomaton",
     "CompiledMode",
     "CompiledGuard",
@@ -131,7 +132,13 @@ class CompiledMode:
         constant during a run and needs no event).
     """
 
-    def __init__(self, automaton: Automaton, key: Hashable, clock: CompiledAutomaton | None = None):
+    def __init__(
+        self,
+        automaton: Automaton,
+        key: Hashable,
+        clock: CompiledAutomaton | None = None,
+        sliding: frozenset[int] = frozenset(),
+    ):
         self.key = key
         self._clock = clock
         mode = automaton.mode(key)
@@ -143,12 +150,19 @@ class CompiledMode:
         self._flow_frozen = frozen[: len(flow)]
         self._guards_frozen = frozen[len(flow) :]
         self._s = tuple(surface.branch for surface in self.surfaces)
+        self.sliding = frozenset(sliding)
+        self.slide_values: dict[int, Numeric] = {}
+        if self.sliding:
+            self._slide()
         self.flow: Numeric = self._kernel(self._flow_frozen, "flow")
         self.surface_values: list[Numeric] = [
             self._kernel(s.expr, f"surface{i}") for i, s in enumerate(self.surfaces)
         ]
         varying = {TIME, *self._x}
-        self.dynamic: list[bool] = [bool(s.expr.free_symbols & varying) for s in self.surfaces]
+        self.dynamic: list[bool] = [
+            bool(s.expr.free_symbols & varying) and i not in self.sliding
+            for i, s in enumerate(self.surfaces)
+        ]
         self.guards: list[CompiledGuard] = [
             CompiledGuard(
                 edge,
@@ -178,6 +192,42 @@ class CompiledMode:
             self.invariant = generate(arguments, _relax(mode.invariant, tol), "invariant")
             self.invariant_text = sp.sstr(mode.invariant)
         self._lie: dict[tuple[str, int, int], Numeric] = {}
+
+    def _slide(self) -> None:
+        """Replace the branches of the sliding surfaces by their equivalent values.
+
+        On a surface ``s = 0`` that the flow pushes the state onto from both sides, the state
+        slides along it (Filippov): the branch ``σ`` takes the value that keeps ``ds/dt = 0``.
+        For flows affine in the branches (a Coulomb friction ``Tc*sign(w)``, say) that value is
+        the solution of a linear system; it stays in ``(-1, 1)`` while the sliding lasts.
+
+        Raises
+        ------
+        NotSlidable
+            If the rates of the surfaces are not affine in their branches.
+        """
+        order = sorted(self.sliding)
+        branches = [self._s[i] for i in order]
+        rates = [sp.expand(self._rate(self.surfaces[i].expr)) for i in order]
+        try:
+            A, b = sp.linear_eq_to_matrix(rates, branches)
+        except (sp.polys.polyerrors.PolynomialError, ValueError):
+            raise NotSlidable from None
+        if A.has(*branches) or b.has(*branches) or A.det() == 0:
+            raise NotSlidable
+        equivalent = dict(zip(branches, A.LUsolve(b)))
+        self._flow_frozen = [e.xreplace(equivalent) for e in self._flow_frozen]
+        self._guards_frozen = [e.xreplace(equivalent) for e in self._guards_frozen]
+        self.surfaces = [
+            s if i in self.sliding else Surface(s.expr.xreplace(equivalent), s.branch, s.origin)
+            for i, s in enumerate(self.surfaces)
+        ]
+        for i, sigma in zip(order, branches):
+            self.slide_values[i] = self._kernel(equivalent[sigma], f"slide{i}")
+
+    def _rate(self, h: sp.Expr) -> sp.Expr:
+        """``dh/dt`` along the frozen flow."""
+        return sp.diff(h, TIME) + sum(sp.diff(h, x) * f for x, f in zip(self._x, self._flow_frozen))
 
     def _arguments(self, branches: bool = True) -> list[Argument]:
         """``(t, x, p, s)``, or ``(t, x, p)`` without the branch vector."""
@@ -213,9 +263,7 @@ class CompiledMode:
             start = time.perf_counter()
             h = self._guards_frozen[index] if kind == "guard" else self.surfaces[index].expr
             for _ in range(order):
-                h = sp.diff(h, TIME) + sum(
-                    sp.diff(h, x) * f for x, f in zip(self._x, self._flow_frozen)
-                )
+                h = self._rate(h)
             self._lie[key] = self._kernel(h, f"lie{order}_{kind}{index}")
             if self._clock is not None:
                 self._clock.compile_seconds += time.perf_counter() - start
@@ -258,6 +306,10 @@ def _negate(cond: sp.Basic) -> sp.Basic:
     return sp.Not(cond)
 
 
+class NotSlidable(Exception):
+    """The flow cannot slide along its surfaces (its rates are not affine in the branches)."""
+
+
 class CompiledAutomaton:
     """The compiled form of an automaton: its modes, compiled on first use.
 
@@ -275,19 +327,29 @@ class CompiledAutomaton:
         self.compile_seconds = 0.0
         self._modes: dict[Hashable, CompiledMode] = {}
 
-    def mode(self, key: Hashable) -> CompiledMode:
-        """The compiled mode ``key`` (compiled now if this is its first use)."""
-        compiled = self._modes.get(key)
+    def mode(self, key: Hashable, sliding: frozenset[int] = frozenset()) -> CompiledMode:
+        """The compiled mode ``key`` (compiled now if this is its first use); with
+        ``sliding``, its variant sliding along those surfaces (see :meth:`CompiledMode._slide`).
+
+        Raises
+        ------
+        NotSlidable
+            For a sliding variant of a flow that is not affine in the branches.
+        """
+        compiled = self._modes.get((key, sliding))
         if compiled is None:
             start = time.perf_counter()
-            compiled = self._modes[key] = CompiledMode(self.automaton, key, self)
-            self.compile_seconds += time.perf_counter() - start
+            try:
+                compiled = CompiledMode(self.automaton, key, self, sliding)
+            finally:
+                self.compile_seconds += time.perf_counter() - start
+            self._modes[(key, sliding)] = compiled
         return compiled
 
     @property
     def compiled_modes(self) -> tuple[Hashable, ...]:
         """The keys of the modes compiled so far."""
-        return tuple(self._modes)
+        return tuple(dict.fromkeys(key for key, _ in self._modes))
 
 
 _CACHE: weakref.WeakKeyDictionary[Automaton, CompiledAutomaton] = weakref.WeakKeyDictionary()

@@ -32,7 +32,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .automaton import Automaton
-from .compile import CompiledMode, bind, compile_automaton
+from .compile import CompiledMode, NotSlidable, bind, compile_automaton
 from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
 from .guards.events import (
     SegmentEvent,
@@ -244,14 +244,23 @@ class _Run:
             )
 
     # -- discrete steps ------------------------------------------------------------------------
-    def enter(self, mode: Hashable, t: float, x: np.ndarray, skip: frozenset[int] = frozenset()):
+    def enter(
+        self,
+        mode: Hashable,
+        t: float,
+        x: np.ndarray,
+        skip: frozenset[int] = frozenset(),
+        forced: Mapping[int, float] | None = None,
+    ):
         """Re-check the guards at entry and take edges until none fires (the cascade).
 
         The guards are evaluated with the branches the mode's discontinuity surfaces take at
         the entry state, as the next segment will see them. ``skip``: guards of the current
         mode not to fire (those that just left a band around their surface, which is not a
-        crossing). The edges of one cascade count once in the event-rate test (they happen at
-        one instant); the cascade itself is bounded by ``max_cascade``.
+        crossing); ``forced``: branches of surfaces whose sliding motion just ended on a side.
+        A mode whose flow slides along surfaces is entered in its sliding variant. The edges of
+        one cascade count once in the event-rate test (they happen at one instant); the cascade
+        itself is bounded by ``max_cascade``.
 
         Returns
         -------
@@ -260,7 +269,13 @@ class _Run:
         tol = self.options.guard_tol
         for taken in range(self.options.max_cascade + 1):
             cm = self.compiled.mode(mode)
-            sigma, sliding = initial_branches(cm, t, x, self.p, tol)
+            sigma, sliding = initial_branches(cm, t, x, self.p, tol, forced)
+            chatters = False
+            if sliding:
+                try:
+                    cm = self.compiled.mode(mode, sliding)
+                except NotSlidable:  # unless an edge leaves the mode at once
+                    chatters = True
             fired = []
             if cm.guards:
                 sizes = cm.guard_sizes(t, x, self.p)
@@ -274,14 +289,14 @@ class _Run:
                     and g.enabled(t, x, self.p)
                 ]
             if not fired:
-                if sliding is not None:
-                    raise self.chattering(cm, sliding, t, x, mode)
+                if chatters:
+                    raise self.chattering(cm, min(sliding), t, x, mode)
                 self.check_invariant(cm, t, x, "entered", mode)
                 return mode, x, cm, sigma
             if taken == self.options.max_cascade:
                 break
             mode, x = self.take(_best(fired), t, x, mode, instant=False)
-            skip = frozenset()
+            skip, forced = frozenset(), None
         chain = ", ".join(s.edge for s in self.segments[-6:])
         raise self.stop(
             ZenoError,
@@ -296,9 +311,9 @@ class _Run:
         return self.stop(
             ChatteringError,
             f"chattering in mode {self.describe(mode)!r} at t = {t:.12g}: the flow pushes "
-            f"the state onto the surface of {cm.surfaces[surface].origin} from both sides "
-            "(a sliding motion that a single flow cannot follow); model the motion on the "
-            "surface as a mode of its own, e.g. a stick mode",
+            f"the state onto the surface of {cm.surfaces[surface].origin} from both sides, and "
+            "it is not affine in that branch, so the sliding motion along it is not defined; "
+            "model the motion on the surface as a mode of its own, e.g. a stick mode",
             t,
             x,
             mode,
@@ -501,17 +516,18 @@ class _Run:
                 if e.kind == "edge" and not e.band and cm.guards[e.index].enabled(t, x, self.p)
             ]
             self.check_invariant(cm, t, x, "left", mode)
-            skip = frozenset()
+            skip, forced = frozenset(), None
             if edges:
                 mode, x = self.take(_best(edges), t, x, mode)
             else:
                 self.counters.n_crossings += sum(
-                    e.kind == "surface" and not e.band for e in happened
+                    e.kind in ("surface", "slide") and not e.band for e in happened
                 )
                 self.count_event(t, _restart(cm, happened), mode, x)
                 skip = frozenset(e.index for e in happened if e.band and e.kind == "edge")
+                forced = {e.index: float(e.direction) for e in happened if e.kind == "slide"}
             # a new mode, or new branches of the same one: guards may now be past their surface
-            mode, x, cm, sigma = self.enter(mode, t, x, skip)
+            mode, x, cm, sigma = self.enter(mode, t, x, skip, forced)
         self.check_invariant(cm, t, x, "ended in", mode)
         return self.result("completed", "", t, x, mode)
 
@@ -525,7 +541,9 @@ def _restart(cm: CompiledMode, happened: list[SegmentEvent]) -> str:
     """What made a segment restart in the same mode, for diagnoses."""
     names = []
     for event in happened:
-        if event.band:
+        if event.kind == "slide":
+            names.append(f"sliding on {cm.surfaces[event.index].origin} ends")
+        elif event.band:
             names.append("a function left its surface tangentially")
         elif event.kind == "surface":
             names.append(f"surface {cm.surfaces[event.index].origin}")

@@ -1236,13 +1236,16 @@ def drillstring_energy_balance(result: Result, nodes: int = 6) -> EnergyBalance:
     sections = list(zip(_sections(a), chain, chain[1:]))
     k_s, c_s = p["k"] * (n - 1), p["c"] * (n - 1)
 
-    def energy(x) -> float:
-        kinetic = sum(0.5 * J * x[index[f"{c}.omega"]] ** 2 for c, J in inertia.items())
-        spring = sum(
+    def energy_terms(x) -> list[float]:
+        kinetic = [0.5 * J * x[index[f"{c}.omega"]] ** 2 for c, J in inertia.items()]
+        spring = [
             0.5 * k_s * (x[index[f"{top}.phi"]] - x[index[f"{bottom}.phi"]]) ** 2
             for _, top, bottom in sections
-        )
+        ]
         return kinetic + spring
+
+    def energy(x) -> float:
+        return sum(energy_terms(x))
 
     gauss, weights = np.polynomial.legendre.leggauss(nodes)
     times, w = [], []
@@ -1275,7 +1278,10 @@ def drillstring_energy_balance(result: Result, nodes: int = 6) -> EnergyBalance:
     for before, after in zip(trace, trace[1:]):
         if ev.edge(before.mode, before.edge).reset:
             resets += 1
-            jumps += energy(after.x_start) - energy(before.x_end)
+            # term by term, so that the terms a reset leaves alone contribute exactly 0
+            jumps += sum(
+                a_ - b_ for a_, b_ in zip(energy_terms(after.x_start), energy_terms(before.x_end))
+            )
     E0, E1 = energy(trace[0].x_start), energy(trace[-1].x_end)
     return EnergyBalance(
         E0,

@@ -7,7 +7,6 @@ import pytest
 from conftest import EXAMPLES
 
 from hybridrill import (
-    ChatteringError,
     HybridAutomaton,
     Mode,
     ModelError,
@@ -169,9 +168,26 @@ def test_table_friction_is_never_integrated_across_zero_speed():
     assert len(reversals) >= result.counters.n_crossings
 
 
-def test_table_that_would_stick_is_diagnosed():
-    with pytest.raises(ChatteringError, match=r"sign\(table.omega\)"):
-        simulate(table_with("0.3*cos(t)").flatten(), 20.0)
+def test_table_whose_drive_is_below_its_coulomb_friction_stays_stuck():
+    # |drive| = 0.3*|cos t| < Tcr = 0.5: the Coulomb friction holds the table (a sliding
+    # motion on omega = 0 whose equivalent branch is drive/Tcr)
+    result = simulate(table_with("0.3*cos(t)").flatten(), 20.0, rtol=1e-10, atol=1e-12)
+    assert result.status == "completed"
+    times = np.linspace(0.0, 20.0, 201)
+    assert np.max(np.abs(result(times)[1])) < 1e-12  # table.omega
+    assert np.max(np.abs(result(times)[0])) < 1e-12  # table.phi
+
+
+def test_stalled_string_is_classified_stuck():
+    model = loads_model(NAVARRO)
+    # Wob0 = 10: the static torque (80 N m) is far above the drive's limit: the string winds
+    # up, the bit never breaks away, and the table stalls against its Coulomb friction
+    result = model.simulate(parameters={"Wob0": 10.0}, t_end=60.0)
+    assert result.status == "completed"
+    assert abs(result.final_state["table.omega"]) < 1e-9
+    from hybridrill.analysis import model_metrics
+
+    assert model_metrics(model, result)["classification"] == "stuck"
 
 
 # -- the component form of model files -------------------------------------------------------

@@ -175,9 +175,34 @@ def test_abs_in_a_flow():
     assert result.counters.n_crossings == 1
 
 
-def test_sliding_along_a_surface_is_diagnosed_as_chattering():
+def test_sliding_along_a_surface_follows_the_filippov_solution():
+    # x' = -sign(x) + 0.5 reaches x = 0 at t = 2; both sides then push it back onto the
+    # surface, and it stays there (the equivalent branch is 0.5)
     system = HybridAutomaton(["x"], [Mode("m", {"x": "-sign(x) + 0.5"})], initial_state={"x": 1})
-    with pytest.raises(ChatteringError, match=r"sign\(x\)") as caught:
+    result = simulate(system, 5.0, **TIGHT)
+    assert result.status == "completed"
+    assert result.trajectory(1.0)[0] == pytest.approx(0.5, abs=1e-9)
+    for time in (2.5, 3.0, 5.0):
+        assert abs(result.trajectory(time)[0]) < 1e-9
+
+
+def test_sliding_ends_where_the_equivalent_branch_reaches_one():
+    # x' = -sign(x) + 2*sin(t) from x = 0.1 hits zero, slides until 2*sin(t) = 1 (t = pi/6),
+    # then leaves upwards: x(t) = -(t - pi/6) + 2*(cos(pi/6) - cos(t)) until it returns
+    system = HybridAutomaton(
+        ["x"], [Mode("m", {"x": "-sign(x) + 2*sin(t)"})], initial_state={"x": 0.1}
+    )
+    result = simulate(system, 2.0, **TIGHT)
+    for time in (0.3, 0.5):
+        assert abs(result.trajectory(time)[0]) < 1e-9
+    for time in (1.0, 1.5, 2.0):
+        expected = -(time - math.pi / 6) + 2 * (math.cos(math.pi / 6) - math.cos(time))
+        assert result.trajectory(time)[0] == pytest.approx(expected, abs=1e-8)
+
+
+def test_sliding_of_a_flow_not_affine_in_its_branch_is_diagnosed_as_chattering():
+    system = HybridAutomaton(["x"], [Mode("m", {"x": "-sign(x)**3 + 0.5"})], initial_state={"x": 1})
+    with pytest.raises(ChatteringError, match=r"sign\(x\).*not affine") as caught:
         simulate(system, 5.0, **TIGHT)
     result = caught.value.result
     assert result.status == "zeno"
@@ -356,10 +381,10 @@ def test_negated_invariant_is_relaxed_not_tightened():
 
 
 def test_a_mode_left_at_once_does_not_chatter():
-    # mode a would slide along x = 0, but its edge fires at entry
+    # mode a would chatter on x = 0 (not affine: no sliding), but its edge fires at entry
     system = HybridAutomaton(
         ["x", "y"],
-        [Mode("a", {"x": "-sign(x) + 0.5", "y": "1"}), Mode("b", {"x": "0", "y": "1"})],
+        [Mode("a", {"x": "-sign(x)**3 + 0.5", "y": "1"}), Mode("b", {"x": "0", "y": "1"})],
         [Edge("a", "b", "y - 1", "rising")],
         initial_state={"x": 0.0, "y": 2.0},
     )

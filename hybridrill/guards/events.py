@@ -26,7 +26,7 @@ follow, and the run stops with a diagnosis.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from ..compile import CompiledMode, bind
@@ -103,27 +103,39 @@ def choose_branch(rate_plus: float, rate_minus: float) -> float | str:
 
 
 def initial_branches(
-    cm: CompiledMode, t: float, x, p: tuple, guard_tol: float
-) -> tuple[tuple[float, ...], int | None]:
+    cm: CompiledMode,
+    t: float,
+    x,
+    p: tuple,
+    guard_tol: float,
+    forced: Mapping[int, float] | None = None,
+) -> tuple[tuple[float, ...], frozenset[int]]:
     """The branch of every discontinuity surface of a mode at the start of a segment.
+
+    ``forced`` gives the branch of surfaces the state is known to leave to one side: those a
+    sliding motion has just left (its equivalent branch reached that side).
 
     Returns
     -------
     sigma : tuple of float
         One branch per surface (inner first, so each surface sees the branches before it).
-    sliding : int or None
-        The index of the first surface the flow slides along, if any; its branch is 0 (the
-        value on the surface), so that the guards can still be evaluated.
+    sliding : frozenset of int
+        The surfaces the flow slides along (pushes the state onto from both sides); their
+        branch here is 0, a placeholder: the sliding variant of the mode replaces it by the
+        equivalent value (:meth:`~hybridrill.compile.CompiledMode._slide`).
     """
     sigma = [0.0] * len(cm.surfaces)
     if not sigma:
-        return (), None
-    sliding = None
+        return (), frozenset()
+    sliding: set[int] = set()
     sizes = cm.surface_magnitudes(t, x, p, tuple(sigma))
     for i in range(len(sigma)):
         value = cm.surface_values[i](t, x, p, tuple(sigma))
         if abs(value) > tolerance(guard_tol, sizes[i]):
             sigma[i] = 1.0 if value > 0 else -1.0
+            continue
+        if forced and i in forced:
+            sigma[i] = forced[i]
             continue
         rate = cm.lie_derivative("surface", i)
         rates = []
@@ -132,10 +144,10 @@ def initial_branches(
             rates.append(rate(t, x, p, tuple(sigma)))
         choice = choose_branch(*rates)
         if choice == SLIDING:
-            sliding = i if sliding is None else sliding
+            sliding.add(i)
             choice = 0.0
         sigma[i] = choice
-    return tuple(sigma), sliding
+    return tuple(sigma), frozenset(sliding)
 
 
 @dataclass
@@ -144,8 +156,9 @@ class SegmentEvent:
 
     Attributes
     ----------
-    kind : {"edge", "surface"}
-        An edge's guard, or a discontinuity surface of the flow.
+    kind : {"edge", "surface", "slide"}
+        An edge's guard, a discontinuity surface of the flow, or the end of a sliding motion
+        along a surface (its equivalent branch reaching +1 or -1).
     index : int
         The guard's or surface's index in the compiled mode.
     function : callable
@@ -238,4 +251,11 @@ def segment_events(
         events.append(
             _event("surface", i, cm.surface_values[i], rate, 0, delta, moving, t0, x0, p, sigma)
         )
+    for i, value in cm.slide_values.items():  # the sliding ends when |σ_eq| reaches 1
+        branch = bind(value, p, sigma)
+        for side in (1.0, -1.0):
+            function = _scipy_event(
+                lambda t, y, side=side, branch=branch: branch(t, y) - side, 0, t0, None
+            )
+            events.append(SegmentEvent("slide", i, function, None, guard_tol, int(side)))
     return events
