@@ -195,3 +195,10 @@ def test_closed_pipe_is_quiet():
     )
     assert done.stdout.startswith("model spring-driven-bit")
     assert done.stderr == ""
+
+
+def test_run_json_has_the_trace_statistics(capsys):
+    code, out, _ = run(capsys, "run", MODEL, "--json")
+    trace = json.loads(out)["trace"]["main"]
+    assert trace["transitions"] == {"stick": {"slip": 8}, "slip": {"stick": 7}}
+    assert trace["dwell"]["stick"]["mean"] == pytest.approx(2 * 3 / (0.073 * 16), rel=1e-8)

@@ -26,7 +26,14 @@ def run_document(model_name: str, result: Result, metrics: Mapping | None = None
         A completed or partial result.
     metrics : mapping, optional
         Analysis metrics to include under ``"metrics"``.
+
+    Notes
+    -----
+    ``"trace"`` holds the trace statistics of every component that changes mode
+    (:func:`hybridrill.analysis.trace_statistics` over the whole run).
     """
+    from ..analysis.document import analyze_document
+
     summary = result.summary()
     document = {
         "model": model_name,
@@ -34,6 +41,7 @@ def run_document(model_name: str, result: Result, metrics: Mapping | None = None
         **summary,
         "metrics": dict(metrics or {}),
     }
+    document["trace"] = analyze_document(document)["components"] if document["segments"] else {}
     return _finite(document)
 
 
