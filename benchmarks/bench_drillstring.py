@@ -1,0 +1,262 @@
+"""Benchmark: the paper's drillstring, hybridrill against what users would write instead.
+
+100 s of ``examples/navarro2004.toml`` from rest at ``Omega = 16`` (stick-slip) and
+``Omega = 17`` (steady slip), ``Wob0 = 1``, in one process, interleaved:
+
+* hybridrill's scipy backend;
+* a hand-written ``solve_ivp`` event loop of the same equations (model (1)-(6): the Karnopp
+  modes and the PID saturation as modes, their switching surfaces as terminal events, resets
+  by hand), what a careful user writes (who knows that the table never turns back here, and
+  so leaves out the event of its ``sign(omega_r)``, which starts at zero);
+* the common shortcut: ``sign`` replaced by ``tanh(omega/eps)``, no modes, the saturation by
+  ``clip``, solved with LSODA.
+
+For each: wall time (min and median of repeats), right-hand-side evaluations, events, and the
+accuracy against a tight-tolerance reference (hybridrill at rtol 1e-12): the largest error of
+``omega_b`` on a 0.01 s grid, the largest drift of the stick onset times, the stick fraction.
+Ratios are to the hand-written loop. Absolute times are not comparable across machines or runs.
+
+    python benchmarks/bench_drillstring.py [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import pathlib
+import platform
+import statistics
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from hybridrill import load_model
+from hybridrill.analysis import component_phases, model_metrics, stick_onsets
+
+MODEL = pathlib.Path(__file__).resolve().parent.parent / "examples" / "navarro2004.toml"
+T_END = 100.0
+
+
+def parameters(model, omega: float) -> dict:
+    p = dict(model.parameters)
+    p["Omega"] = omega
+    return p
+
+
+def friction_terms(p):
+    Ts = p["bit.Rb"] * p["Wob0"] * p["bit.mu_sb"]
+
+    def slip(w):
+        mu = p["bit.mu_cb"] + (p["bit.mu_sb"] - p["bit.mu_cb"]) * math.exp(
+            -p["bit.gamma_b"] * abs(w)
+        )
+        return p["bit.Rb"] * p["Wob0"] * mu * math.copysign(1.0, w)
+
+    return Ts, slip
+
+
+def hand_written(p: dict, rtol: float, atol: float):
+    """Model (1)-(6) by hand: bit modes stick/transition/slip, PID modes linear/high/low."""
+    Jr, cr, Tcr, k, c = p["table.Jr"], p["table.cr"], p["table.Tcr"], p["pipe.k"], p["pipe.c"]
+    Jb, cb, Dv = p["bit.Jb"], p["bit.cb"], p["bit.Dv"]
+    Om, Kp, Kd, Ki, umax = p["Omega"], p["pid.Kp"], p["pid.Kd"], p["pid.Ki"], p["pid.umax"]
+    Ts, slip = friction_terms(p)
+
+    def raw(t, y):
+        return Kp * (Om * t - y[0]) + Kd * (Om - y[1]) + Ki * y[2]
+
+    def teb(y):
+        return c * (y[1] - y[4]) + k * (y[0] - y[3]) - cb * y[4]
+
+    def rhs(bit, pid):
+        def f(t, y):
+            u = raw(t, y) if pid == "linear" else (umax if pid == "high" else -umax)
+            te = teb(y)
+            tf = (
+                te
+                if bit == "stick"
+                else Ts * math.copysign(1.0, te)
+                if bit == "transition"
+                else slip(y[4])
+            )
+            torque = c * (y[1] - y[4]) + k * (y[0] - y[3])
+            return [
+                y[1],
+                (u - torque - cr * y[1] - Tcr * math.copysign(1.0, y[1])) / Jr,
+                Om * t - y[0],
+                y[4],
+                (te - tf) / Jb,
+            ]
+
+        return f
+
+    def events(bit, pid):
+        out = []
+
+        def add(fn, direction, target):
+            fn.terminal, fn.direction, fn.target = True, direction, target
+            out.append(fn)
+
+        if pid == "linear":
+            add(lambda t, y: raw(t, y) - umax, 1, ("pid", "high"))
+            add(lambda t, y: raw(t, y) + umax, -1, ("pid", "low"))
+        elif pid == "high":
+            add(lambda t, y: raw(t, y) - umax, -1, ("pid", "linear"))
+        else:
+            add(lambda t, y: raw(t, y) + umax, 1, ("pid", "linear"))
+        if bit == "stick":
+            add(lambda t, y: abs(teb(y)) - Ts, 1, ("bit", "transition"))
+        elif bit == "transition":
+            add(lambda t, y: abs(y[4]) - Dv, 1, ("bit", "slip"))
+            add(lambda t, y: abs(teb(y)) - Ts, -1, ("bit", "stick"))
+        else:
+            add(lambda t, y: abs(y[4]) - Dv, -1, ("bit", "band"))
+        # no event for the table's sign(omega_r): it starts at omega_r = 0, where a plain scipy
+        # event fires at once and forever; the user knows the table never turns back here
+        return out
+
+    t, y, bit, pid = 0.0, np.zeros(5), "stick", "high"  # u(0) = Kd*Omega > umax
+    onsets, nfev, n_events, pieces = [], 0, 0, []
+    while t < T_END:
+        evs = events(bit, pid)
+        sol = solve_ivp(
+            rhs(bit, pid),
+            (t, T_END),
+            y,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=evs,
+            dense_output=True,
+        )
+        nfev += sol.nfev
+        pieces.append((sol.t[0], sol.t[-1], sol.sol))
+        t, y = sol.t[-1], sol.y[:, -1].copy()
+        if sol.status != 1:
+            break
+        n_events += 1
+        fired = next(e for e, te in zip(evs, sol.t_events) if len(te))
+        part, target = fired.target
+        if part == "pid":
+            pid = target
+        elif part == "bit":
+            if target == "band":
+                y[4] = 0.0
+                target = "stick" if abs(teb(y)) <= Ts else "transition"
+            elif target == "stick":
+                y[4] = 0.0
+            if target == "stick":
+                onsets.append(t)
+            bit = target
+    return pieces, onsets, nfev, n_events
+
+
+def shortcut(p: dict, rtol: float, atol: float, eps: float = 1e-3):
+    """The smooth shortcut: tanh instead of sign, no stick mode, clip for the saturation."""
+    Jr, cr, Tcr, k, c = p["table.Jr"], p["table.cr"], p["table.Tcr"], p["pipe.k"], p["pipe.c"]
+    Jb, cb = p["bit.Jb"], p["bit.cb"]
+    Om, Kp, Kd, Ki, umax = p["Omega"], p["pid.Kp"], p["pid.Kd"], p["pid.Ki"], p["pid.umax"]
+    Rb, W, ms, mc, g = p["bit.Rb"], p["Wob0"], p["bit.mu_sb"], p["bit.mu_cb"], p["bit.gamma_b"]
+
+    def f(t, y):
+        u = min(max(Kp * (Om * t - y[0]) + Kd * (Om - y[1]) + Ki * y[2], -umax), umax)
+        torque = c * (y[1] - y[4]) + k * (y[0] - y[3])
+        tf = Rb * W * (mc + (ms - mc) * math.exp(-g * abs(y[4]))) * math.tanh(y[4] / eps)
+        return [
+            y[1],
+            (u - torque - cr * y[1] - Tcr * math.tanh(y[1] / eps)) / Jr,
+            Om * t - y[0],
+            y[4],
+            (torque - cb * y[4] - tf) / Jb,
+        ]
+
+    sol = solve_ivp(
+        f, (0.0, T_END), np.zeros(5), method="LSODA", rtol=rtol, atol=atol, dense_output=True
+    )
+    return [(0.0, sol.t[-1], sol.sol)], None, sol.nfev, 0
+
+
+def evaluate(pieces, times):
+    """omega_b on ``times`` from ``(t0, t1, dense output)`` pieces (the later piece at a
+    boundary)."""
+    out = np.empty(len(times))
+    for a, b, sol in pieces:
+        inside = (times >= a) & (times <= b)
+        if inside.any() and b > a:
+            out[inside] = sol(times[inside])[4]
+    return out
+
+
+def stick_fraction(omega_b, times, threshold=1e-3):
+    window = times >= T_END / 2
+    return float(np.mean(np.abs(omega_b[window]) < threshold))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--rtol", type=float, default=1e-8)
+    parser.add_argument("--atol", type=float, default=1e-10)
+    args = parser.parse_args()
+    model = load_model(MODEL)
+    grid = np.arange(0.0, T_END + 1e-9, 0.01)
+    print(
+        f"machine: {platform.machine()}, Python {platform.python_version()}; 100 s of "
+        f"{MODEL.name} from rest, rtol {args.rtol:g}, atol {args.atol:g}, "
+        f"{args.repeats} repeats, interleaved"
+    )
+    for omega in (16.0, 17.0):
+        p = parameters(model, omega)
+        reference = model.simulate(parameters={"Omega": omega}, rtol=1e-12, atol=1e-14)
+        ref_omega = reference(grid)[4]
+        ref_onsets = stick_onsets(component_phases(reference.trace, "bit"))
+        runners = {
+            "hybridrill (scipy)": lambda omega=omega: model.simulate(
+                parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol
+            ),
+            "hand-written loop": lambda p=p: hand_written(p, args.rtol, args.atol),
+            "tanh + LSODA": lambda p=p: shortcut(p, args.rtol, args.atol),
+        }
+        times = {name: [] for name in runners}
+        outputs = {}
+        for _ in range(args.repeats):
+            for name, runner in runners.items():
+                start = time.perf_counter()
+                outputs[name] = runner()
+                times[name].append(time.perf_counter() - start)
+        base = statistics.median(times["hand-written loop"])
+        print(
+            f"\nOmega = {omega:g} ({'stick-slip' if ref_onsets else 'steady slip'}); reference "
+            f"stick fraction {stick_fraction(ref_omega, grid):.4f}"
+        )
+        print(
+            f"{'':20} {'min [s]':>8} {'median':>8} {'ratio':>6} {'rhs':>7} {'events':>7} "
+            f"{'max|dw_b|':>10} {'onset drift':>12} {'stick frac':>11}"
+        )
+        for name, out in outputs.items():
+            if name == "hybridrill (scipy)":
+                result = out
+                omega_b = result(grid)[4]
+                onsets = stick_onsets(component_phases(result.trace, "bit"))
+                nfev, n_events = result.counters.n_rhs, result.counters.n_events
+            else:
+                pieces, onsets, nfev, n_events = out
+                omega_b = evaluate(pieces, grid)
+            if onsets is None:
+                drift = "n/a"
+            elif len(onsets) != len(ref_onsets):
+                drift = f"{len(onsets)} vs {len(ref_onsets)}"
+            else:
+                drift = f"{np.max(np.abs(np.subtract(onsets, ref_onsets))) if onsets else 0:.2e}"
+            error = float(np.max(np.abs(omega_b - ref_omega)))
+            median = statistics.median(times[name])
+            print(
+                f"{name:20} {min(times[name]):8.4f} {median:8.4f} {median / base:6.2f} "
+                f"{nfev:7d} {n_events:7d} {error:10.2e} {drift:>12} "
+                f"{stick_fraction(omega_b, grid):11.4f}"
+            )
+
+
+if __name__ == "__main__":
+    main()
