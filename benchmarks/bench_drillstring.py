@@ -32,7 +32,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from hybridrill import load_model
-from hybridrill.analysis import component_phases, model_metrics, stick_onsets
+from hybridrill.analysis import component_phases, stick_onsets
 
 MODEL = pathlib.Path(__file__).resolve().parent.parent / "examples" / "navarro2004.toml"
 T_END = 100.0
