@@ -32,7 +32,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from hybridrill import load_model
-from hybridrill.analysis import component_phases, stick_onsets
+from hybridrill.analysis import component_phases, model_metrics, stick_onsets
 
 MODEL = pathlib.Path(__file__).resolve().parent.parent / "examples" / "navarro2004.toml"
 T_END = 100.0
@@ -226,9 +226,10 @@ def main() -> None:
                 outputs[name] = runner()
                 times[name].append(time.perf_counter() - start)
         base = statistics.median(times["hand-written loop"])
+        kind = model_metrics(model, reference)["classification"]
         print(
-            f"\nOmega = {omega:g} ({'stick-slip' if ref_onsets else 'steady slip'}); reference "
-            f"stick fraction {stick_fraction(ref_omega, grid):.4f}"
+            f"\nOmega = {omega:g} ({kind} from rest); reference stick fraction over 50-100 s "
+            f"{stick_fraction(ref_omega, grid):.4f}"
         )
         print(
             f"{'':20} {'min [s]':>8} {'median':>8} {'ratio':>6} {'rhs':>7} {'events':>7} "
