@@ -32,7 +32,10 @@ def main() -> None:
     ran, total = sweep.run(jobs=args.jobs)
     print(f"{results}: {total} points ({ran} run now)")
     stability_map(
-        results, args.out, model=load_model(path), marks=PAPER_CASES,
+        results,
+        args.out,
+        model=load_model(path),
+        marks=PAPER_CASES,
         title="navarro2004: 660 runs from rest, 100 s, classified over 50-100 s",
     )
     print(f"wrote {args.out}")

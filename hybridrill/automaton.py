@@ -42,7 +42,14 @@ import sympy as sp
 
 from .errors import ModelError
 from .io.expressions import is_valid_name
-from .symbolic import canonical_symbols, check_expression, t, to_condition, to_expr
+from .symbolic import (
+    canonical_symbols,
+    check_expression,
+    condition_text,
+    t,
+    to_condition,
+    to_expr,
+)
 
 __all__ = [
     "Mode",
@@ -252,6 +259,27 @@ class Automaton:
         """A readable listing of the automaton."""
         raise NotImplementedError
 
+    constraints: tuple[sp.Basic, ...] = ()
+    """Conditions the parameter values must meet (``Jb > 0``, ``0 < mu_cb < mu_sb``)."""
+
+    def check_parameter_values(self, values: Mapping[str, float]) -> None:
+        """Check parameter values against :attr:`constraints`.
+
+        Raises
+        ------
+        ModelError
+            Naming the condition, the values and, in ``path``, its first parameter.
+        """
+        for condition in self.constraints:
+            names = sorted(s.name for s in condition.free_symbols)
+            numbers = {self.symbols[n]: float(values[n]) for n in names}
+            if not bool(condition.xreplace(numbers)):
+                given = ", ".join(f"{n} = {values[n]:g}" for n in names)
+                raise ModelError(
+                    f"the parameters must satisfy {condition_text(condition)}; got {given}",
+                    ("parameters", names[0]) if names else ("parameters",),
+                )
+
 
 class HybridAutomaton(Automaton):
     """An explicit hybrid automaton: states, parameters, modes, edges, initial condition.
@@ -281,6 +309,9 @@ class HybridAutomaton(Automaton):
         Algebraic outputs and their values in every mode; a mode may override them
         (:attr:`Mode.outputs`). An output declared with ``None`` has no default: every mode
         must give it.
+    constraints : sequence of conditions, optional
+        Conditions on the parameters (``"Jb > 0"``, ``"0 < mu_cb < mu_sb"``), checked for the
+        defaults here and for the values of every run by :func:`~hybridrill.simulate`.
 
     Raises
     ------
@@ -303,6 +334,7 @@ class HybridAutomaton(Automaton):
         name: str = "automaton",
         inputs: Sequence[str] = (),
         outputs: Mapping[str, object] | None = None,
+        constraints: Sequence[object] = (),
     ):
         self.name = str(name)
         outputs = dict(outputs or {})
@@ -336,6 +368,16 @@ class HybridAutomaton(Automaton):
         self.initial_state: Mapping[str, float] = _frozen(
             _check_initial_state(initial_state, self.states)
         )
+        self.constraints: tuple[sp.Basic, ...] = tuple(
+            self._check_constraint(c, i) for i, c in enumerate(constraints)
+        )
+        self.check_parameter_values(self.parameters)
+
+    def _check_constraint(self, constraint: object, index: int) -> sp.Basic:
+        path = (f"constraints[{index}]",)
+        condition = canonical_symbols(to_condition(constraint, path), self.symbols)
+        check_expression(condition, self.parameters, path, condition=True)
+        return condition
 
     # -- the interface used by the compiler and the simulator -------------------------------
     def mode(self, key: str) -> Mode:

@@ -12,6 +12,8 @@ Two families:
 
 from __future__ import annotations
 
+import json
+import re
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -57,8 +59,12 @@ class ModelError(HybridrillError, ValueError):
 
     @property
     def key(self) -> str:
-        """The dotted key of the fault (``"modes.slip.flow.w_b"``), or ``""``."""
-        return ".".join(self.path)
+        """The dotted key of the fault (``"modes.slip.flow.w_b"``), or ``""``.
+
+        Parts are written as in TOML: a part that is not a bare key (``a.b``, an empty key) is
+        quoted (``parameters."a.b"``), so the key names one place in the file.
+        """
+        return ".".join(_key_part(part) for part in self.path)
 
     def _render(self) -> str:
         where = ": ".join(part for part in (self.file, self.key) if part)
@@ -67,6 +73,14 @@ class ModelError(HybridrillError, ValueError):
     def located(self, prefix: Sequence[str] = (), file: str | None = None) -> ModelError:
         """Return a copy of this error moved under ``prefix`` and into ``file``."""
         return type(self)(self.message, (*prefix, *self.path), file or self.file)
+
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+(\[[^\]]*\])*")
+
+
+def _key_part(part: str) -> str:
+    """One part of a dotted key: bare (``flow``, ``edges[1]``) or quoted (``"a.b"``)."""
+    return part if _BARE_KEY.fullmatch(part) else json.dumps(part, ensure_ascii=False)
 
 
 class ExpressionError(ModelError):

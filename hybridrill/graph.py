@@ -28,7 +28,7 @@ from .automaton import Automaton, Edge, Mode, check_parameters
 from .errors import ModelError, PortGraphError
 from .io.expressions import is_valid_identifier, parse_expression
 from .ports import Subsystem
-from .symbolic import canonical_symbols, check_expression, to_expr
+from .symbolic import canonical_symbols, check_expression, condition_text, to_expr
 from .symbolic import t as TIME
 
 __all__ = ["PortGraph", "FlatAutomaton"]
@@ -268,6 +268,14 @@ class FlatAutomaton(Automaton):
         self.initial_state = initial
         self.initial_mode = tuple(c.subsystem.automaton.initial_mode for c in self._parts.values())
         self._static = {c: self._static_substitution(c) for c in self._parts}
+        self._owners: list[tuple[str, sp.Basic]] = []  # (component, local condition)
+        constraints = []
+        for c, comp in self._parts.items():
+            for condition in comp.subsystem.automaton.constraints:
+                constraints.append(condition.xreplace(self._static[c]))
+                self._owners.append((c, condition))
+        self.constraints = tuple(constraints)
+        self.check_parameter_values(self.parameters)
         self._modes: dict[tuple, Mode] = {}
         self._edges: dict[tuple, tuple[Edge, ...]] = {}
 
@@ -282,6 +290,29 @@ class FlatAutomaton(Automaton):
             flat = self.symbols.get(f"{c}.{p}")
             replace[a.symbols[p]] = flat if flat is not None else value
         return replace
+
+    def check_parameter_values(self, values: Mapping[str, float]) -> None:
+        """Check parameter values against the components' constraints.
+
+        Raises
+        ------
+        ModelError
+            Naming the component, its condition in its own names, and the values; ``path`` is
+            ``(component, parameter)``.
+        """
+        for condition, (component, local) in zip(self.constraints, self._owners):
+            numbers = {s: float(values[s.name]) for s in condition.free_symbols}
+            if not bool(condition.xreplace(numbers)):
+                names = sorted(s.name for s in local.free_symbols)
+                given = ", ".join(
+                    f"{n} = {float(self._static[component][sp.Symbol(n)].xreplace(numbers)):g}"
+                    for n in names
+                )
+                raise ModelError(
+                    f"component {component!r} ({self._parts[component].subsystem.type_name}) "
+                    f"needs {condition_text(local)}; got {given}",
+                    (component, names[0]) if names else (component,),
+                )
 
     # -- the Automaton interface -------------------------------------------------------------
     def _check_key(self, key: Hashable) -> tuple:

@@ -42,7 +42,7 @@ from .guards.events import (
     segment_events,
     tolerance,
 )
-from .guards.verify import hidden_crossing
+from .guards.verify import hidden_crossing, unseen_crossing
 from .guards.zeno import EventLimits
 from .options import METHODS, SimulationOptions, with_settings
 from .result import Counters, Piece, Result, Trajectory
@@ -172,6 +172,7 @@ class _Run:
         self.t_start, self.t_end = t_start, t_end
         values = _values(automaton.parameters, automaton.parameters, parameters, "parameter")
         self.p = tuple(float(v) for v in values)  # Python floats: faster in the kernels
+        automaton.check_parameter_values(dict(zip(automaton.parameters, self.p)))
         self.x0 = _values(automaton.states, automaton.initial_state, initial_state, "state")
         mode = automaton.initial_mode if initial_mode is None else initial_mode
         automaton.mode(mode)  # raises ModelError for an unknown mode
@@ -288,6 +289,8 @@ class _Run:
                     )
                     and g.enabled(t, x, self.p)
                 ]
+            if not fired and cm.invariant is not None:
+                fired = self.leaving(cm, t, x, sigma, skip)
             if not fired:
                 if chatters:
                     raise self.chattering(cm, min(sliding), t, x, mode)
@@ -306,6 +309,37 @@ class _Run:
             x,
             mode,
         )
+
+    def leaving(self, cm: CompiledMode, t: float, x, sigma, skip) -> list:
+        """The edges whose guards are on their surface and move at once to their firing side
+        *out of the mode's invariant*: the state is on the boundary of its mode and leaving it.
+
+        Leaving a surface towards the firing side is otherwise not a crossing (see
+        :mod:`hybridrill.guards.events`); here it must fire, or the state would leave the mode
+        without an edge. The test looks a moment ahead, ``h`` such that the guard moves by
+        ``10*delta``, along the flow.
+        """
+        tol, p = self.options.guard_tol, self.p
+        sizes = cm.guard_sizes(t, x, p)
+        leaving = []
+        for g, size in zip(cm.guards, sizes):
+            delta = tolerance(tol, size)
+            if g.index in skip or g.direction == 0 or abs(g.value(t, x, p, sigma)) > delta:
+                continue
+            rate = cm.lie_derivative("guard", g.index)(t, x, p, sigma)
+            if rate != 0:
+                h = 10 * delta / abs(rate)
+            else:
+                second = cm.lie_derivative("guard", g.index, order=2)(t, x, p, sigma)
+                if second == 0:
+                    continue
+                rate, h = second, (20 * delta / abs(second)) ** 0.5
+            if rate * g.direction <= 0 or not g.enabled(t, x, p):
+                continue
+            ahead = x + h * np.asarray(cm.flow(t, x, p, sigma), dtype=float)
+            if not cm.invariant(t + h, ahead, p, tol):
+                leaving.append(g)
+        return leaving
 
     def chattering(self, cm: CompiledMode, surface: int, t: float, x, mode) -> ChatteringError:
         return self.stop(
@@ -392,7 +426,7 @@ class _Run:
         """Keep the segment, up to a crossing hidden inside a step if there is one."""
         located = [k for k, te in enumerate(sol.t_events) if len(te)] if sol.t_events else []
         t, y = sol.t, sol.y
-        hidden = self.hidden(sol, events)
+        hidden = self.hidden(sol, events, located)
         if hidden is not None:
             t_cross, k = hidden
             keep = int(np.searchsorted(t, t_cross, side="left"))
@@ -411,19 +445,29 @@ class _Run:
             located=located,
         )
 
-    def hidden(self, sol, events: list[SegmentEvent]) -> tuple[float, int] | None:
-        """The earliest crossing that scipy's end-point test missed, as ``(t, event index)``."""
+    def hidden(self, sol, events: list[SegmentEvent], located) -> tuple[float, int] | None:
+        """The earliest crossing that scipy's end-point test missed, as ``(t, event index)``:
+        one hidden inside a step (:func:`~hybridrill.guards.verify.hidden_crossing`), or one
+        before the event scipy stopped at, in that event's step
+        (:func:`~hybridrill.guards.verify.unseen_crossing`)."""
         found = None
+        columns = list(zip(sol.t, sol.y.T))
         for k, event in enumerate(events):
             if event.rate is None:
                 continue
-            columns = list(zip(sol.t, sol.y.T))
             values = np.array([event.function(t, x) for t, x in columns])
             rates = np.array([event.rate(t, x) for t, x in columns])
             along = _along(event.function, sol.sol)
-            when = hidden_crossing(sol.t, values, rates, along, event.direction, event.delta)
-            if when is not None and (found is None or when < found[0]):
-                found = (when, k)
+            candidates = [
+                hidden_crossing(sol.t, values, rates, along, event.direction, event.delta)
+            ]
+            if k not in located:
+                candidates.append(
+                    unseen_crossing(sol.t, values, along, event.direction, event.delta)
+                )
+            for when in candidates:
+                if when is not None and (found is None or when < found[0]):
+                    found = (when, k)
         return found
 
     def guarded(self, solve, cm: CompiledMode, sigma, failures, exc, t0, x0, mode):

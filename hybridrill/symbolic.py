@@ -27,6 +27,7 @@ __all__ = [
     "to_condition",
     "check_expression",
     "canonical_symbols",
+    "condition_text",
 ]
 
 t = sp.Symbol("t")
@@ -150,3 +151,12 @@ def check_expression(
             raise ModelError(f"{type(node).__name__} is not supported in a model", path)
     if expr.has(sp.zoo, sp.oo, -sp.oo, sp.nan, sp.I):
         raise ModelError("the expression is not finite and real", path)
+
+
+def condition_text(condition: sp.Basic) -> str:
+    """A condition as text for messages: ``0 < mu_cb and mu_cb < mu_sb``."""
+    if isinstance(condition, sp.And):
+        return " and ".join(condition_text(a) for a in condition.args)
+    if isinstance(condition, sp.Or):
+        return " or ".join(f"({condition_text(a)})" for a in condition.args)
+    return sp.sstr(condition)

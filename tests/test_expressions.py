@@ -72,7 +72,7 @@ def test_symbols_shadow_constants():
         ("x < 1", "condition was found where a value"),
         ("x == 1", "condition was found where a value"),
         ("sin(x, y)", "takes 1 argument"),
-        ("min(x)", "at least 2"),
+        ("min(x)", "takes 2 to 16 argument"),
         ("sin(x=1)", "keyword arguments"),
         ("z + 1", "unknown symbol 'z'"),
         ("sin", "is a function"),

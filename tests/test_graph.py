@@ -416,3 +416,36 @@ def test_unwritable_csv_still_prints_the_run(tmp_path, capsys):
     assert code == 2
     assert json.loads(out)["status"] == "completed"
     assert "cannot write" in err and "No such file" in err
+
+
+def test_a_bit_takes_a_slip_law_object_with_its_parameters_and_constraints():
+    from dataclasses import dataclass, field
+
+    import sympy as sp
+
+    from hybridrill.modes.friction import SlipLaw, slip_law
+    from hybridrill.symbolic import condition_text
+
+    @dataclass(frozen=True)
+    class Linear(SlipLaw):
+        name: str = "linear"
+        parameters: dict = field(default_factory=lambda: {"Ts": 8.0, "cv": 0.1})
+        constraints: tuple = ("Ts > 0", "cv >= 0")
+
+        def slip_torque(self, speed, wob, p):
+            return p["Ts"] * sp.sign(speed) + p["cv"] * speed
+
+        def static_torque(self, wob, p):
+            return p["Ts"]
+
+    sub = bit(Linear())
+    assert sub.automaton.parameters == {"Jb": 0.0318, "cb": 0.03, "Dv": 1e-6, "Ts": 8.0, "cv": 0.1}
+    assert sub.description == "bit with Karnopp friction, linear slip law"
+    assert [condition_text(c) for c in sub.automaton.constraints][-2:] == ["Ts > 0", "cv >= 0"]
+    with pytest.raises(ModelError, match="must satisfy cv >= 0; got cv = -1"):
+        sub.automaton.check_parameter_values({**sub.automaton.parameters, "cv": -1.0})
+    assert slip_law("stribeck").name == "stribeck" and slip_law(sub_law := Linear()) is sub_law
+    with pytest.raises(
+        ModelError, match="unknown slip law 'coulomb'; expected one of: stribeck, constant"
+    ):
+        bit("coulomb")

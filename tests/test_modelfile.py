@@ -214,3 +214,14 @@ def test_raw_form_outputs():
     with pytest.raises(ModelError, match="unknown symbol") as caught:
         loads_model(text.replace('"phi_r - phi_b"', '"phi_r - q"'), file="m.toml")
     assert caught.value.key == "automaton.outputs.twist"
+
+
+def test_keys_that_are_not_bare_are_quoted_in_errors():
+    """An error's key names one place of the file, written as TOML writes it."""
+    base = (EXAMPLES / "spring_bit.toml").read_text()
+    with pytest.raises(ModelFileError) as caught:
+        loads_model('"" = 1\n' + base, file="e.toml")
+    assert caught.value.key == '""'
+    assert str(caught.value).startswith('e.toml: "": unknown key')
+    error = ModelError("bad", ("automaton", "edges[slip->stick]", "a.b", "x"))
+    assert error.key == 'automaton.edges[slip->stick]."a.b".x'

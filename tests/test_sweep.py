@@ -46,12 +46,19 @@ def test_sweep_rows_have_parameters_status_classification_and_metrics(tmp_path):
 
 def test_failed_points_are_recorded_and_do_not_stop_the_sweep(tmp_path):
     out = tmp_path / "r.csv"
-    sweep = Sweep(SPRING, [parse_grid("J=-0.0318:0.0318:3")], str(out), t_end=20.0)
-    sweep.run()
+    # J <= 0 is refused by the model's constraints: those points are errors
+    Sweep(SPRING, [parse_grid("J=-0.0318:0.0318:3")], str(out), t_end=20.0).run()
     result = {float(r["J"]): r for r in rows(out)}
     assert set(result) == {-0.0318, 0.0, 0.0318}
-    assert result[0.0]["status"] == "failed" and "ZeroDivisionError" in result[0.0]["message"]
+    for bad in (-0.0318, 0.0):
+        assert result[bad]["status"] == "error" and "J > 0" in result[bad]["message"]
+        assert result[bad]["classification"] == "unfinished"
     assert result[0.0318]["status"] == "completed"
+    # a run that stops early is recorded with its status and diagnosis
+    zeno = tmp_path / "zeno.csv"
+    Sweep(str(EXAMPLES / "bouncing_ball.toml"), [parse_grid("e=0.5:0.8:2")], str(zeno)).run()
+    assert {r["status"] for r in rows(zeno)} == {"zeno"}
+    assert all("Zeno behaviour" in r["message"] for r in rows(zeno))
 
 
 def test_unknown_parameters_and_other_sweeps_are_refused(tmp_path):

@@ -5,14 +5,13 @@ from __future__ import annotations
 import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
-from ..errors import ModelError
-from ..modes.friction import SLIP_LAWS, karnopp
+from ..modes.friction import SlipLaw, karnopp, slip_law
 from ..ports import Subsystem, inputs, outputs
 
 __all__ = ["bit"]
 
 
-def bit(law: str = "stribeck") -> Subsystem:
+def bit(law: str | SlipLaw = "stribeck") -> Subsystem:
     """The bit and bottom-hole assembly of eqs. (1b)-(4), or (7)-(8) with ``law="constant"``.
 
     ``Jb*omega' = Te - Tf`` with the applied torque ``Te = string + absorber - cb*omega`` and
@@ -21,9 +20,11 @@ def bit(law: str = "stribeck") -> Subsystem:
 
     Parameters
     ----------
-    law : {"stribeck", "constant"}
-        The slip law: eq. (4) (:class:`~hybridrill.modes.friction.Stribeck`) or eq. (8)
-        (:class:`~hybridrill.modes.friction.ConstantCoefficient`).
+    law : {"stribeck", "constant"} or SlipLaw
+        The slip law: eq. (4) (:class:`~hybridrill.modes.friction.Stribeck`), eq. (8)
+        (:class:`~hybridrill.modes.friction.ConstantCoefficient`), or a
+        :class:`~hybridrill.modes.friction.SlipLaw` of one's own, whose parameters and
+        constraints the bit takes on.
 
     Notes
     -----
@@ -33,18 +34,16 @@ def bit(law: str = "stribeck") -> Subsystem:
     ``omega``. The applied torque includes the shock sub's, so that the bit is held in ``stick``
     (the paper's ``Teb`` is written without it).
     """
-    if law not in SLIP_LAWS:
-        raise ModelError(f"unknown slip law {law!r}; expected one of: {', '.join(SLIP_LAWS)}")
-    slip_law = SLIP_LAWS[law]
+    law = slip_law(law)
     phi, omega, string, absorber, wob = sp.symbols("phi omega string absorber wob")
-    parameters = {"Jb": 0.0318, "cb": 0.03, "Dv": 1e-6, **slip_law.parameters}
+    parameters = {"Jb": 0.0318, "cb": 0.03, "Dv": 1e-6, **law.parameters}
     p = {name: sp.Symbol(name) for name in parameters}
     applied = string + absorber - p["cb"] * omega
     family = karnopp(
         omega,
         applied,
-        slip_law.static_torque(wob, p),
-        slip_law.slip_torque(omega, wob, p),
+        law.static_torque(wob, p),
+        law.slip_torque(omega, wob, p),
         p["Dv"],
     )
     modes = [
@@ -65,6 +64,7 @@ def bit(law: str = "stribeck") -> Subsystem:
         inputs=["string", "absorber", "wob"],
         outputs={"angle": phi, "speed": omega, "T_f": None, "T_b": None},
         name="bit",
+        constraints=["Jb > 0", "cb >= 0", "Dv > 0", *law.constraints],
     )
     ports = [
         *inputs(string="torque", absorber=("torque", 0.0), wob="force"),
@@ -74,5 +74,5 @@ def bit(law: str = "stribeck") -> Subsystem:
         automaton,
         ports,
         type_name="bit",
-        description=f"bit with Karnopp friction, {law} slip law",
+        description=f"bit with Karnopp friction, {law.name} slip law",
     )

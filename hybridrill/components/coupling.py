@@ -22,6 +22,7 @@ def _spring_damper(type_name: str, k: str, c: str, defaults: dict, description: 
         inputs=["angle_top", "speed_top", "angle_bottom", "speed_bottom"],
         outputs={"torque": kv * (a_top - a_bot) + cv * (w_top - w_bot)},
         name=type_name,
+        constraints=[f"{k} >= 0", f"{c} >= 0"],
     )
     ports = [
         *inputs(angle_top="angle", speed_top="speed", angle_bottom="angle", speed_bottom="speed"),

@@ -11,6 +11,7 @@ __all__ = ["rotary_table", "inertia"]
 
 
 def _inertia(type_name: str, J: str, c: str, Tc: str, defaults: dict, description: str):
+    constraints = [f"{J} > 0", f"{c} >= 0", f"{Tc} >= 0"]
     """An inertia ``J`` driven by ``drive``, loaded by ``load``, with viscous friction ``c`` and
     Coulomb friction ``Tc*sign(omega)`` (a discontinuity surface at ``omega = 0``: the
     integrator never steps across it, and a state that would stick there is diagnosed)."""
@@ -24,6 +25,7 @@ def _inertia(type_name: str, J: str, c: str, Tc: str, defaults: dict, descriptio
         inputs=["drive", "load"],
         outputs={"angle": phi, "speed": omega},
         name=type_name,
+        constraints=constraints,
     )
     ports = [
         *inputs(drive="torque", load=("torque", 0.0)),

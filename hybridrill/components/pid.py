@@ -53,6 +53,7 @@ def pid(anti_windup: bool = False) -> Subsystem:
         inputs=["angle", "speed"],
         outputs={"torque": None, "raw": raw},
         name="pid",
+        constraints=["umax > 0", "Kp >= 0", "Kd >= 0", "Ki >= 0"],
     )
     ports = [*inputs(angle="angle", speed="speed"), *outputs(torque="torque", raw="torque")]
     kind = "with anti-windup" if anti_windup else "without anti-windup"

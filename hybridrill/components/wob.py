@@ -11,7 +11,9 @@ from ..symbolic import t
 __all__ = ["constant_wob", "harmonic_wob", "wob_feedback"]
 
 
-def _source(type_name: str, parameters: dict, value: sp.Expr, ports, description: str):
+def _source(
+    type_name: str, parameters: dict, value: sp.Expr, ports, description: str, constraints=()
+):
     automaton = HybridAutomaton(
         [],
         [Mode("run", {})],
@@ -19,6 +21,7 @@ def _source(type_name: str, parameters: dict, value: sp.Expr, ports, description
         inputs=[p.name for p in ports if p.direction == "input"],
         outputs={"force": value},
         name=type_name,
+        constraints=constraints,
     )
     return Subsystem(
         automaton,
@@ -31,7 +34,12 @@ def _source(type_name: str, parameters: dict, value: sp.Expr, ports, description
 def constant_wob() -> Subsystem:
     """A constant weight on bit ``Wob0`` (default 1 N). Output ``force``."""
     return _source(
-        "constant_wob", {"Wob0": 1.0}, sp.Symbol("Wob0"), [], "constant weight on bit Wob0"
+        "constant_wob",
+        {"Wob0": 1.0},
+        sp.Symbol("Wob0"),
+        [],
+        "constant weight on bit Wob0",
+        ["Wob0 > 0"],
     )
 
 
@@ -45,6 +53,7 @@ def harmonic_wob() -> Subsystem:
         Wob0 * (1 + alpha * sp.cos(2 * sp.pi * t / ta)),
         [],
         "harmonic weight on bit Wob0*(1 + alpha*cos(2*pi*t/ta))",
+        ["Wob0 > 0", "0 <= alpha < 1", "ta > 0"],
     )
 
 
@@ -61,4 +70,5 @@ def wob_feedback() -> Subsystem:
         Kw * sp.Abs(speed) + base,
         inputs(speed="speed", base="force"),
         "weight-on-bit feedback Kw*|speed| + base",
+        ["Kw >= 0"],
     )

@@ -26,7 +26,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.optimize import brentq
 
-__all__ = ["hidden_crossing"]
+__all__ = ["hidden_crossing", "unseen_crossing"]
 
 _EPS = np.finfo(float).eps
 
@@ -107,3 +107,36 @@ def hidden_crossing(
             return first
         return second
     return None
+
+
+def unseen_crossing(
+    times: np.ndarray,
+    values: np.ndarray,
+    function: Callable[[float], float],
+    direction: int,
+    delta: float = 0.0,
+) -> float | None:
+    """The first crossing in ``direction`` between two points of a segment that scipy did not
+    report, or ``None``.
+
+    When scipy stops a segment at one event, the segment's last interval is the part of a step
+    up to that event. A guard may change sign over that part although it has the same sign at
+    both ends of the whole step (it dipped through zero and was on its way back): scipy saw
+    nothing, and the crossing happened before the event. Only changes that go beyond ``delta``
+    on the far side count (a function within ``delta`` of zero at the end crosses *at* the
+    event, see :func:`hybridrill.guards.events.crossed`).
+    """
+    g0, g1 = values[:-1], values[1:]
+    if direction >= 0:
+        rising = (g0 < -delta) & (g1 > delta)
+    else:
+        rising = np.zeros(g0.shape, bool)
+    if direction <= 0:
+        falling = (g0 > delta) & (g1 < -delta)
+    else:
+        falling = np.zeros(g0.shape, bool)
+    steps = np.nonzero(rising | falling)[0]
+    if steps.size == 0:
+        return None
+    step = steps[0]
+    return brentq(function, times[step], times[step + 1], xtol=4 * _EPS, rtol=4 * _EPS)

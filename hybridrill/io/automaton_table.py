@@ -29,10 +29,14 @@ def expressions(table: Table, symbols: Mapping[str, sp.Symbol]) -> dict[str, sp.
     return out
 
 
-def _located(exc: ModelError, section: Table, prefix: Sequence[str] = ()) -> ModelError:
+def _located(
+    exc: ModelError, section: Table, parameters_path: Sequence[str] = ("parameters",)
+) -> ModelError:
     if exc.file is not None:  # already located (a parse error)
         return exc
-    return ModelFileError(exc.message, (*section.path, *prefix, *exc.path), section.file)
+    if exc.path[:1] == ("parameters",):  # a parameter value (a constraint it violates)
+        return ModelFileError(exc.message, (*parameters_path, *exc.path[1:]), section.file)
+    return ModelFileError(exc.message, (*section.path, *exc.path), section.file)
 
 
 def read_automaton(
@@ -63,7 +67,7 @@ def read_automaton(
     try:
         return _read(section, parameters, name, inputs, outputs, parameters_path)
     except ModelError as exc:
-        raise _located(exc, section) from None
+        raise _located(exc, section, parameters_path) from None
 
 
 def _read(section, parameters, name, inputs, outputs, parameters_path) -> HybridAutomaton:
@@ -88,6 +92,15 @@ def _read(section, parameters, name, inputs, outputs, parameters_path) -> Hybrid
     modes_table = section.take_table("modes", required=True)
     modes = [_read_mode(modes_table, mode, symbols) for mode in list(modes_table.keys())]
     edges = [_read_edge(table, symbols) for table in section.take_tables("edges")]
+    constraints = [
+        parse_condition(
+            text,
+            {n: symbols[n] for n in parameters},
+            path=(*section.path, f"constraints[{i}]"),
+            file=section.file,
+        )
+        for i, text in enumerate(section.take_str_list("constraints") or [])
+    ]
     section.finish()
     return HybridAutomaton(
         states,
@@ -99,6 +112,7 @@ def _read(section, parameters, name, inputs, outputs, parameters_path) -> Hybrid
         name=name,
         inputs=inputs,
         outputs=outputs,
+        constraints=constraints,
     )
 
 

@@ -37,6 +37,7 @@ __all__ = [
     "MAX_DEPTH",
     "MAX_NODES",
     "MAX_EXPONENT",
+    "MAX_ARGUMENTS",
     "NAME_PATTERN",
     "is_valid_name",
     "is_valid_identifier",
@@ -52,6 +53,8 @@ MAX_NODES = 4_000
 """Largest number of syntax-tree nodes accepted."""
 MAX_EXPONENT = 1_000
 """Largest absolute value of a numeric exponent accepted."""
+MAX_ARGUMENTS = 16
+"""Most arguments of ``min`` and ``max`` (sympy compares them pairwise)."""
 
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z|_[A-Za-z0-9][A-Za-z0-9_]*\Z")
 """Valid names of states, parameters and modes: identifiers that do not start with ``__``."""
@@ -99,10 +102,10 @@ FUNCTIONS: dict[str, tuple[Callable[..., sp.Basic], int, int | None]] = {
     "sgn": (sp.sign, 1, 1),
     "heaviside": (sp.Heaviside, 1, 1),
     "Heaviside": (sp.Heaviside, 1, 1),
-    "min": (sp.Min, 2, None),
-    "Min": (sp.Min, 2, None),
-    "max": (sp.Max, 2, None),
-    "Max": (sp.Max, 2, None),
+    "min": (sp.Min, 2, MAX_ARGUMENTS),
+    "Min": (sp.Min, 2, MAX_ARGUMENTS),
+    "max": (sp.Max, 2, MAX_ARGUMENTS),
+    "Max": (sp.Max, 2, MAX_ARGUMENTS),
     "where": (_where, 3, 3),
 }
 """The whitelisted functions: name -> (constructor, minimum and maximum number of arguments).
@@ -234,7 +237,13 @@ class _Builder:
         constructor, low, high = FUNCTIONS[name]
         n = len(node.args)
         if n < low or (high is not None and n > high):
-            expected = f"{low}" if low == high else f"at least {low}"
+            expected = (
+                f"{low}"
+                if low == high
+                else f"at least {low}"
+                if high is None
+                else f"{low} to {high}"
+            )
             raise self.fail(f"{name}() takes {expected} argument(s), got {n}")
         if name == "where":
             cond, a, b = node.args
@@ -303,7 +312,10 @@ def _check_result(expr: sp.Basic, builder: _Builder) -> None:
             raise builder.fail(f"the number {number} is too large for a float")
     for node in sp.preorder_traversal(expr):
         if isinstance(node, sp.Expr) and not node.free_symbols and not node.is_Atom:
-            value = complex(node.evalf(17))
+            try:
+                value = complex(node.evalf(17))
+            except (ArithmeticError, ValueError, TypeError):  # overflow, decimal errors
+                value = complex(math.inf)
             if value.imag != 0 or not math.isfinite(value.real):
                 raise builder.fail(f"the constant {node} is not a finite real number")
 
@@ -313,11 +325,11 @@ def _parse(text, symbols, path, file, build) -> sp.Basic:
     node = _syntax_tree(text, builder)
     try:
         result = build(builder, node)
+        _check_result(result, builder)
     except ExpressionError:
         raise
-    except (RecursionError, MemoryError, OverflowError, TypeError, ValueError) as exc:
+    except (RecursionError, MemoryError, ArithmeticError, TypeError, ValueError) as exc:
         raise builder.fail(f"cannot be built ({type(exc).__name__}: {exc})") from None
-    _check_result(result, builder)
     return result
 
 

@@ -97,6 +97,8 @@ def loads_model(text: str, *, file: str = "<string>") -> Model:
         raise ModelFileError(f"invalid TOML: {exc}", (), file) from None
     except (RecursionError, MemoryError):
         raise ModelFileError("invalid TOML: nested too deeply", (), file) from None
+    except ValueError as exc:  # e.g. an integer of more digits than Python converts
+        raise ModelFileError(f"invalid TOML: {exc}", (), file) from None
     return _read_model(Table(data, (), file))
 
 
@@ -108,6 +110,7 @@ def _read_model(top: Table) -> Model:
         meta.take_str("description")
         meta.finish()
     parameters = _read_parameters(top.take_table("parameters"))
+    t_start, t_end, settings = _read_simulation(top.take_table("simulation"))
     forms = [form for form in ("automaton", "components") if form in top]
     if len(forms) != 1:
         raise top.error(
@@ -119,9 +122,11 @@ def _read_model(top: Table) -> Model:
         automaton = read_automaton(top.take_table("automaton"), parameters, name)
     else:
         graph = read_graph(top, parameters, name)
-        automaton = graph.flatten()
+        try:
+            automaton = graph.flatten()
+        except ModelError as exc:  # a component's constraint on its parameters
+            raise ModelFileError(exc.message, ("components", *exc.path), top.file) from None
     outputs = _read_outputs(top.take_table("outputs"), automaton, graph)
-    t_start, t_end, settings = _read_simulation(top.take_table("simulation"))
     top.finish()
     return Model(name, automaton, t_end, t_start, settings, top.file, graph, outputs)
 

@@ -107,9 +107,14 @@ class Table:
         """Check that ``value`` (found at ``key``) is a finite number."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.error(f"expected a number, got {describe_value(value)}", *key)
-        if not math.isfinite(value):
-            raise self.error(f"expected a finite number, got {value!r}", *key)
-        return float(value)
+        try:
+            number = float(value)
+        except OverflowError:
+            number = math.inf
+        if not math.isfinite(number):
+            shown = value if isinstance(value, float) else "an integer too large for a float"
+            raise self.error(f"expected a finite number, got {shown}", *key)
+        return number
 
     def take_int(self, key: str, *, required: bool = False, default: int | None = None):
         """An integer value."""

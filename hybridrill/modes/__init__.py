@@ -10,7 +10,7 @@ edges between the modes and the initial mode. A component builds its flows from 
 """
 
 from .family import ModeFamily
-from .friction import SLIP_LAWS, ConstantCoefficient, SlipLaw, Stribeck, karnopp
+from .friction import SLIP_LAWS, ConstantCoefficient, SlipLaw, Stribeck, karnopp, slip_law
 from .saturation import saturation
 
 __all__ = [
@@ -19,6 +19,7 @@ __all__ = [
     "Stribeck",
     "ConstantCoefficient",
     "SLIP_LAWS",
+    "slip_law",
     "karnopp",
     "saturation",
 ]

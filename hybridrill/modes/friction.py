@@ -26,9 +26,10 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from ..automaton import Edge
+from ..errors import ModelError
 from .family import ModeFamily
 
-__all__ = ["SlipLaw", "Stribeck", "ConstantCoefficient", "SLIP_LAWS", "karnopp"]
+__all__ = ["SlipLaw", "Stribeck", "ConstantCoefficient", "SLIP_LAWS", "slip_law", "karnopp"]
 
 
 @dataclass(frozen=True)
@@ -41,10 +42,13 @@ class SlipLaw:
         The law's name in model files (``law = "stribeck"``).
     parameters : mapping of str to float
         The law's parameters and their defaults.
+    constraints : tuple of str
+        Conditions the parameters must meet (see :class:`~hybridrill.automaton.HybridAutomaton`).
     """
 
     name: str = ""
     parameters: Mapping[str, float] = field(default_factory=dict)
+    constraints: tuple[str, ...] = ()
 
     def slip_torque(self, speed: sp.Expr, wob: sp.Expr, p: Mapping[str, sp.Symbol]) -> sp.Expr:
         """The friction torque in slip at ``speed`` under weight on bit ``wob``."""
@@ -65,6 +69,7 @@ class Stribeck(SlipLaw):
     parameters: Mapping[str, float] = field(
         default_factory=lambda: {"Rb": 10.0, "mu_sb": 0.8, "mu_cb": 0.5, "gamma_b": 0.9}
     )
+    constraints: tuple[str, ...] = ("Rb > 0", "0 < mu_cb < mu_sb", "gamma_b > 0")
 
     def slip_torque(self, speed, wob, p):
         mu = p["mu_cb"] + (p["mu_sb"] - p["mu_cb"]) * sp.exp(-p["gamma_b"] * sp.Abs(speed))
@@ -84,6 +89,7 @@ class ConstantCoefficient(SlipLaw):
     parameters: Mapping[str, float] = field(
         default_factory=lambda: {"mu_b": 1.5, "Rb": 0.03, "Tsb": 2.0}
     )
+    constraints: tuple[str, ...] = ("mu_b > 0", "Rb > 0", "Tsb > 0")
 
     def slip_torque(self, speed, wob, p):
         return p["mu_b"] * p["Rb"] * wob / 2 * sp.sign(speed)
@@ -94,6 +100,34 @@ class ConstantCoefficient(SlipLaw):
 
 SLIP_LAWS: Mapping[str, SlipLaw] = {law.name: law for law in (Stribeck(), ConstantCoefficient())}
 """The slip laws shipped, by name."""
+
+
+def slip_law(law: str | SlipLaw) -> SlipLaw:
+    """The slip law named ``law`` in :data:`SLIP_LAWS`, or ``law`` itself if it is one.
+
+    Parameters
+    ----------
+    law : str or SlipLaw
+
+    Returns
+    -------
+    SlipLaw
+
+    Raises
+    ------
+    ModelError
+        For an unknown name, listing the known ones.
+
+    Examples
+    --------
+    >>> slip_law("constant").parameters["Tsb"]
+    2.0
+    """
+    if isinstance(law, SlipLaw):
+        return law
+    if not isinstance(law, str) or law not in SLIP_LAWS:
+        raise ModelError(f"unknown slip law {law!r}; expected one of: {', '.join(SLIP_LAWS)}")
+    return SLIP_LAWS[law]
 
 
 def karnopp(
