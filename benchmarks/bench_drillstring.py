@@ -4,6 +4,8 @@
 ``Omega = 17`` (steady slip), ``Wob0 = 1``, in one process, interleaved:
 
 * hybridrill's scipy backend;
+* hybridrill's compiled backend (numba kernels; its compile time is reported separately: in a
+  fresh process with an empty kernel cache, and with the cache of the first);
 * a hand-written ``solve_ivp`` event loop of the same equations (model (1)-(6): the Karnopp
   modes and the PID saturation as modes, their switching surfaces as terminal events, resets
   by hand), what a careful user writes (who knows that the table never turns back here, and
@@ -14,7 +16,8 @@
 For each: wall time (min and median of repeats), right-hand-side evaluations, events, and the
 accuracy against a tight-tolerance reference (hybridrill at rtol 1e-12): the largest error of
 ``omega_b`` on a 0.01 s grid, the largest drift of the stick onset times, the stick fraction.
-Ratios are to the hand-written loop. Absolute times are not comparable across machines or runs.
+Ratios are to the hand-written loop (time / its time; "faster" is its inverse). Absolute times
+are not comparable across machines or runs.
 
     python benchmarks/bench_drillstring.py [--repeats 5]
 """
@@ -22,10 +25,15 @@ Ratios are to the hand-written loop. Absolute times are not comparable across ma
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import os
 import pathlib
 import platform
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
@@ -193,6 +201,26 @@ def stick_fraction(omega_b, times, threshold=1e-3):
     return float(np.mean(np.abs(omega_b[window]) < threshold))
 
 
+def compile_times() -> tuple[float, float]:
+    """The compiled backend's compile time in a fresh process: with an empty kernel cache,
+    then with the cache the first one wrote (numba's own cache of the integrator, shared by
+    all models, stays as it is)."""
+    script = (
+        "import json; from hybridrill import load_model;"
+        f"m = load_model({str(MODEL)!r});"
+        "print(json.dumps(m.simulate(backend='compiled', t_end=1.0).timing))"
+    )
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "HYBRIDRILL_CACHE": cache}
+        seconds = []
+        for _ in range(2):
+            out = subprocess.run(
+                [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
+            )
+            seconds.append(json.loads(out.stdout)["compile_s"])
+    return seconds[0], seconds[1]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
@@ -215,9 +243,13 @@ def main() -> None:
             "hybridrill (scipy)": lambda omega=omega: model.simulate(
                 parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol
             ),
+            "hybridrill (compiled)": lambda omega=omega: model.simulate(
+                parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol, backend="compiled"
+            ),
             "hand-written loop": lambda p=p: hand_written(p, args.rtol, args.atol),
             "tanh + LSODA": lambda p=p: shortcut(p, args.rtol, args.atol),
         }
+        runners["hybridrill (compiled)"]()  # compile before timing (reported below)
         times = {name: [] for name in runners}
         outputs = {}
         for _ in range(args.repeats):
@@ -232,11 +264,11 @@ def main() -> None:
             f"{stick_fraction(ref_omega, grid):.4f}"
         )
         print(
-            f"{'':20} {'min [s]':>8} {'median':>8} {'ratio':>6} {'rhs':>7} {'events':>7} "
-            f"{'max|dw_b|':>10} {'onset drift':>12} {'stick frac':>11}"
+            f"{'':22} {'min [s]':>8} {'median':>8} {'ratio':>6} {'faster':>7} {'rhs':>7} "
+            f"{'events':>7} {'max|dw_b|':>10} {'onset drift':>12} {'stick frac':>11}"
         )
         for name, out in outputs.items():
-            if name == "hybridrill (scipy)":
+            if name.startswith("hybridrill"):
                 result = out
                 omega_b = result(grid)[4]
                 onsets = stick_onsets(component_phases(result.trace, "bit"))
@@ -253,10 +285,15 @@ def main() -> None:
             error = float(np.max(np.abs(omega_b - ref_omega)))
             median = statistics.median(times[name])
             print(
-                f"{name:20} {min(times[name]):8.4f} {median:8.4f} {median / base:6.2f} "
-                f"{nfev:7d} {n_events:7d} {error:10.2e} {drift:>12} "
+                f"{name:22} {min(times[name]):8.4f} {median:8.4f} {median / base:6.3f} "
+                f"{base / median:7.1f} {nfev:7d} {n_events:7d} {error:10.2e} {drift:>12} "
                 f"{stick_fraction(omega_b, grid):11.4f}"
             )
+    cold, warm = compile_times()
+    print(
+        f"\ncompiled backend, compile time of this model in a fresh process: {cold:.2f} s with "
+        f"an empty kernel cache, {warm:.2f} s with the cache"
+    )
 
 
 if __name__ == "__main__":

@@ -262,6 +262,25 @@ class Automaton:
     constraints: tuple[sp.Basic, ...] = ()
     """Conditions the parameter values must meet (``Jb > 0``, ``0 < mu_cb < mu_sb``)."""
 
+    def constraints_hold(self, values: Mapping[str, float]) -> bool:
+        """Whether parameter values meet every constraint: a compiled test, built on first
+        use (by a simulation; loading a model never generates code), for every run's check;
+        :meth:`check_parameter_values` says which condition fails."""
+        if not self.constraints:
+            return True
+        test = self.__dict__.get("_constraint_test")
+        if test is None:
+            from .codegen import Argument, generate
+
+            test = generate(
+                [Argument("p", self.parameter_symbols)], list(self.constraints), "constraints"
+            )
+            self.__dict__["_constraint_test"] = test
+        try:
+            return all(test(tuple(float(values[n]) for n in self.parameters)))
+        except (ArithmeticError, ValueError):  # let the exact check explain it
+            return False
+
     def check_parameter_values(self, values: Mapping[str, float]) -> None:
         """Check parameter values against :attr:`constraints`.
 

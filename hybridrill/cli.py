@@ -3,15 +3,16 @@
 ::
 
     hybridrill run MODEL.toml [--set NAME=VALUE]... [--t-end T] [--rtol R] [--atol A]
-                              [--method M] [--json] [--csv FILE --dt DT] [--window T0:T1]
+                              [--method M] [--backend scipy|compiled] [--json]
+                              [--csv FILE --dt DT] [--window T0:T1]
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
     hybridrill analyze RESULT.json [OTHER.json] [--window T0:T1] [--json]
     hybridrill export MODEL.toml --format dot|spaceex|latex [--out FILE]
     hybridrill plot MODEL.toml [--set NAME=VALUE]... [--t-end T] --out run.png
     hybridrill sweep MODEL.toml --grid NAME=A:B:N [--grid ...] [--set NAME=VALUE]... [--t-end T]
-                     [--window T0:T1] [--jobs N] [--scheduler ADDRESS] --out results.csv
-                     [--plot map.png]
+                     [--window T0:T1] [--jobs N] [--scheduler ADDRESS]
+                     [--backend scipy|compiled] --out results.csv [--plot map.png]
     hybridrill reproduce [--out DIR]
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
@@ -39,7 +40,7 @@ from .errors import ModelError, SimulationStopped
 from .io.exports import FORMATS, export
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
-from .options import METHODS
+from .options import BACKENDS, METHODS
 from .trace import mode_text
 
 __all__ = ["main", "build_parser"]
@@ -102,6 +103,16 @@ def _with_model(
     return parser
 
 
+def _with_backend(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    parser.add_argument(
+        "--backend",
+        choices=BACKENDS,
+        help="what integrates the segments: scipy's solve_ivp, or numba kernels (needs "
+        "pip install 'hybridrill[fast]'); default: the file's, else scipy",
+    )
+    return parser
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hybridrill`` command."""
     parser = _Parser(prog="hybridrill", description="Hybrid-automaton drillstring models.")
@@ -111,6 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--rtol", type=_positive, help="relative tolerance")
     run.add_argument("--atol", type=_positive, help="absolute tolerance")
     run.add_argument("--method", choices=METHODS, help="integration method")
+    _with_backend(run)
     run.add_argument("--json", action="store_true", help="print the result as JSON")
     run.add_argument(
         "--no-trajectory",
@@ -171,6 +183,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sweep.add_argument("--window", type=_window, metavar="T0:T1", help="metrics window")
     sweep.add_argument("--jobs", type=int, default=1, help="local processes (default 1)")
+    _with_backend(sweep)
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler")
     sweep.add_argument("--out", required=True, help="the results CSV (resumed if it exists)")
     sweep.add_argument("--plot", metavar="PNG", help="draw the stability map of the results")
@@ -231,6 +244,7 @@ def _run(args) -> int:
             rtol=args.rtol,
             atol=args.atol,
             method=args.method,
+            backend=args.backend,
             dense=False if args.no_trajectory else None,
             observe=recorder,
         )
@@ -383,6 +397,7 @@ def _sweep(args) -> int:
         fixed=_parameters(model, args.assignments),
         t_end=args.t_end,
         window=args.window,
+        settings={"backend": args.backend} if args.backend else {},
     )
     pending, total = len(sweep.pending()), len(sweep.points())
     with tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr) as bar:

@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-__all__ = ["Argument", "generate"]
+__all__ = ["Argument", "generate", "statements"]
 
 
 class _Printer(PythonCodePrinter):
@@ -56,6 +56,44 @@ class Argument:
         self.array = array
 
 
+def statements(
+    arguments: Sequence[Argument], exprs: Sequence[sp.Basic]
+) -> tuple[list[str], list[str]]:
+    """The body of a function of ``arguments`` evaluating ``exprs``, as source lines.
+
+    Returns
+    -------
+    lines : list of str
+        Unindented assignments: the argument entries the expressions use (``_1_0 = x[0]``, or
+        from ``x.tolist()`` for an ``array`` argument) and the common subexpressions.
+    values : list of str
+        The printed expressions, one per entry of ``exprs``, in terms of those names.
+    """
+    local: dict[sp.Basic, sp.Symbol] = {}
+    for a, arg in enumerate(arguments):
+        for i, symbol in enumerate(arg.symbols):
+            local[symbol] = sp.Symbol(arg.name if arg.scalar else f"_{a}_{i}")
+    renamed = [e.xreplace(local) for e in exprs]
+    replacements, reduced = sp.cse(renamed, symbols=sp.numbered_symbols("_c"))
+    used = set().union(*(e.free_symbols for e in (*reduced, *(v for _, v in replacements))))
+    lines = []
+    for a, arg in enumerate(arguments):
+        if arg.scalar:
+            continue
+        wanted = [(i, local[s]) for i, s in enumerate(arg.symbols) if local[s] in used]
+        if not wanted:
+            continue
+        source = arg.name
+        if arg.array:
+            lines.append(f"_{a} = {arg.name}.tolist()")
+            source = f"_{a}"
+        for i, symbol in wanted:
+            lines.append(f"{symbol} = {source}[{i}]")
+    for symbol, value in replacements:
+        lines.append(f"{symbol} = {_PRINTER.doprint(value)}")
+    return lines, [_PRINTER.doprint(e) for e in reduced]
+
+
 def generate(
     arguments: Sequence[Argument],
     exprs: sp.Basic | Sequence[sp.Basic],
@@ -80,30 +118,8 @@ def generate(
     """
     single = isinstance(exprs, sp.Basic)
     exprs = [exprs] if single else list(exprs)
-    local: dict[sp.Basic, sp.Symbol] = {}
-    for a, arg in enumerate(arguments):
-        for i, symbol in enumerate(arg.symbols):
-            local[symbol] = sp.Symbol(arg.name if arg.scalar else f"_{a}_{i}")
-    renamed = [e.xreplace(local) for e in exprs]
-    replacements, reduced = sp.cse(renamed, symbols=sp.numbered_symbols("_c"))
-    used = set().union(*(e.free_symbols for e in (*reduced, *(v for _, v in replacements))))
-
-    lines = [f"def {name}({', '.join(a.name for a in arguments)}):"]
-    for a, arg in enumerate(arguments):
-        if arg.scalar:
-            continue
-        wanted = [(i, local[s]) for i, s in enumerate(arg.symbols) if local[s] in used]
-        if not wanted:
-            continue
-        source = arg.name
-        if arg.array:
-            lines.append(f"    _{a} = {arg.name}.tolist()")
-            source = f"_{a}"
-        for i, symbol in wanted:
-            lines.append(f"    {symbol} = {source}[{i}]")
-    for symbol, value in replacements:
-        lines.append(f"    {symbol} = {_PRINTER.doprint(value)}")
-    body = [_PRINTER.doprint(e) for e in reduced]
+    lines, body = statements(arguments, exprs)
+    lines = [f"def {name}({', '.join(a.name for a in arguments)}):", *(f"    {x}" for x in lines)]
     lines.append(f"    return {body[0]}" if single else f"    return [{', '.join(body)}]")
     source = "\n".join(lines) + "\n"
 

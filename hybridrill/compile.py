@@ -122,7 +122,8 @@ class CompiledMode:
     guards : list of CompiledGuard
         One per edge leaving the mode, in declaration order.
     outputs : callable
-        ``outputs(t, x, p) -> list``: the automaton's outputs in this mode.
+        ``outputs(t, x, p) -> list``: the automaton's outputs in this mode (see also
+        :attr:`outputs_array`).
     surfaces : list of Surface
         The discontinuity surfaces of the flow and guards, inner first.
     surface_values : list of callable
@@ -174,9 +175,9 @@ class CompiledMode:
             )
             for i, (edge, g) in enumerate(zip(edges, self._guards_frozen))
         ]
-        self.outputs: Numeric = self._kernel(
-            [mode.outputs[o] for o in automaton.output_names], "outputs", branches=False
-        )
+        self._outputs = [mode.outputs[o] for o in automaton.output_names]
+        self.outputs: Numeric = self._kernel(self._outputs, "outputs", branches=False)
+        self._outputs_array: Numeric | None = None
         # the scale of each guard's zero tolerance (of the guard as written)
         self.guard_sizes: Numeric = self._kernel(
             [magnitude(e.guard) for e in edges], "guard_sizes", branches=False
@@ -208,7 +209,7 @@ class CompiledMode:
         """
         order = sorted(self.sliding)
         branches = [self._s[i] for i in order]
-        rates = [sp.expand(self._rate(self.surfaces[i].expr)) for i in order]
+        rates = [sp.expand(self.rate(self.surfaces[i].expr)) for i in order]
         try:
             A, b = sp.linear_eq_to_matrix(rates, branches)
         except (sp.polys.polyerrors.PolynomialError, ValueError):
@@ -225,9 +226,35 @@ class CompiledMode:
         for i, sigma in zip(order, branches):
             self.slide_values[i] = self._kernel(equivalent[sigma], f"slide{i}")
 
-    def _rate(self, h: sp.Expr) -> sp.Expr:
+    def rate(self, h: sp.Expr) -> sp.Expr:
         """``dh/dt`` along the frozen flow."""
         return sp.diff(h, TIME) + sum(sp.diff(h, x) * f for x, f in zip(self._x, self._flow_frozen))
+
+    @property
+    def frozen_flow(self) -> tuple[sp.Expr, ...]:
+        """The flow with the branches frozen (in state order), as the kernels evaluate it."""
+        return tuple(self._flow_frozen)
+
+    @property
+    def frozen_guards(self) -> tuple[sp.Expr, ...]:
+        """The guards with the branches frozen, one per edge, in declaration order."""
+        return tuple(self._guards_frozen)
+
+    @property
+    def branches(self) -> tuple[sp.Symbol, ...]:
+        """The branch symbols, one per surface: the entries of the branch vector ``s``."""
+        return self._s
+
+    @property
+    def outputs_array(self) -> Numeric:
+        """``outputs_array(t, X, p) -> list``: the outputs at many times at once (``t`` an
+        array, ``X`` of shape ``(n_states, len(t))``); an entry may be a scalar (a constant
+        output). Built on first use with :func:`sympy.lambdify` and NumPy."""
+        if self._outputs_array is None:
+            self._outputs_array = sp.lambdify(
+                (TIME, list(self._x), list(self._p)), self._outputs, modules="numpy", cse=True
+            )
+        return self._outputs_array
 
     def _arguments(self, branches: bool = True) -> list[Argument]:
         """``(t, x, p, s)``, or ``(t, x, p)`` without the branch vector."""
@@ -263,7 +290,7 @@ class CompiledMode:
             start = time.perf_counter()
             h = self._guards_frozen[index] if kind == "guard" else self.surfaces[index].expr
             for _ in range(order):
-                h = self._rate(h)
+                h = self.rate(h)
             self._lie[key] = self._kernel(h, f"lie{order}_{kind}{index}")
             if self._clock is not None:
                 self._clock.compile_seconds += time.perf_counter() - start

@@ -2,16 +2,24 @@
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import os
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 from .errors import ModelError
 
-__all__ = ["METHODS", "SimulationOptions", "with_settings"]
+__all__ = ["BACKENDS", "COMPILED_METHODS", "METHODS", "SimulationOptions", "with_settings"]
 
 METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 """The integration methods of :func:`scipy.integrate.solve_ivp`."""
+
+BACKENDS = ("scipy", "compiled")
+"""The integration backends: scipy's ``solve_ivp``, or numba kernels (``hybridrill[fast]``)."""
+
+COMPILED_METHODS = ("RK45", "DOP853")
+"""The methods of the compiled backend."""
 
 
 @dataclass(frozen=True)
@@ -44,6 +52,12 @@ class SimulationOptions:
         keeps the solver's steps, the mode trace and the final state.
     check_invariants : bool
         Check each mode's invariant when it is entered and left.
+    backend : {"scipy", "compiled"}
+        What integrates the segments: :func:`scipy.integrate.solve_ivp`, or numba kernels
+        generated from the flows and guards (the same steps and events; needs numba,
+        ``pip install "hybridrill[fast]"``; methods RK45 and DOP853). The discrete semantics
+        are the same for both. Default: the environment variable ``HYBRIDRILL_BACKEND`` if
+        set, else ``"scipy"``.
     """
 
     rtol: float = 1e-8
@@ -57,6 +71,7 @@ class SimulationOptions:
     guard_tol: float = 1e-10
     dense: bool = True
     check_invariants: bool = True
+    backend: str = field(default_factory=lambda: os.environ.get("HYBRIDRILL_BACKEND", "scipy"))
 
     def __post_init__(self) -> None:
         for name in ("rtol", "atol", "max_step", "max_event_rate", "guard_tol"):
@@ -72,6 +87,23 @@ class SimulationOptions:
         if self.method not in METHODS:
             raise ModelError(
                 f"unknown method {self.method!r}; expected one of: {', '.join(METHODS)}",
+                ("method",),
+            )
+        if self.backend not in BACKENDS:
+            raise ModelError(
+                f"unknown backend {self.backend!r}; expected one of: {', '.join(BACKENDS)}",
+                ("backend",),
+            )
+        if self.backend == "compiled" and importlib.util.find_spec("numba") is None:
+            raise ModelError(
+                "backend 'compiled' needs numba, which is not installed: "
+                "pip install 'hybridrill[fast]' (or use the backend 'scipy')",
+                ("backend",),
+            )
+        if self.backend == "compiled" and self.method not in COMPILED_METHODS:
+            raise ModelError(
+                f"the compiled backend integrates with {' or '.join(COMPILED_METHODS)}, "
+                f"not {self.method!r}",
                 ("method",),
             )
         for name in ("dense", "check_invariants"):

@@ -64,8 +64,11 @@ def signals(
     pieces = result.trajectory.pieces
     starts = np.array([piece.t_start for piece in pieces])
     which = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, None)
-    modes = [pieces[i].mode for i in which] if pieces else []
-    return evaluate(result.automaton, result.parameters, names, times, states, modes, aliases)
+    groups: dict = {}
+    for piece in np.unique(which) if pieces else ():
+        groups.setdefault(pieces[piece].mode, []).append(np.flatnonzero(which == piece))
+    groups = {mode: np.concatenate(parts) for mode, parts in groups.items()}
+    return _evaluate(result.automaton, result.parameters, names, times, states, groups, aliases)
 
 
 def evaluate(
@@ -92,6 +95,14 @@ def evaluate(
     modes : sequence
         The mode at each time (its outputs are used there).
     """
+    where: dict = {}
+    for j, mode in enumerate(modes):
+        where.setdefault(mode, []).append(j)
+    return _evaluate(automaton, parameters, names, times, states, where, aliases)
+
+
+def _evaluate(automaton, parameters, names, times, states, where, aliases):
+    """:func:`evaluate` with the times grouped by mode (``{mode: indices}``)."""
     targets = {name: resolve(automaton, name, aliases) for name in names}
     wanted = [t for t in dict.fromkeys(targets.values()) if t in automaton.output_names]
     values: dict[str, np.ndarray] = {}
@@ -100,9 +111,10 @@ def evaluate(
         columns = [automaton.output_names.index(w) for w in wanted]
         p = tuple(float(parameters[name]) for name in automaton.parameters)
         table = np.empty((len(wanted), len(times)))
-        for j, (time, mode) in enumerate(zip(times, modes)):
-            row = compiled.mode(mode).outputs(time, states[:, j], p)
-            table[:, j] = [row[c] for c in columns]
+        for mode, indices in where.items():  # all the times of one mode at once
+            row = compiled.mode(mode).outputs_array(times[indices], states[:, indices], p)
+            for i, c in enumerate(columns):
+                table[i, indices] = row[c]
         values = {w: table[i] for i, w in enumerate(wanted)}
     return {
         name: states[automaton.states.index(target)]

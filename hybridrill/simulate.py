@@ -35,12 +35,12 @@ from .automaton import Automaton
 from .compile import CompiledMode, NotSlidable, bind, compile_automaton
 from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
 from .guards.events import (
+    GuardProbe,
     SegmentEvent,
     crossed,
     fires_at_entry,
     initial_branches,
     segment_events,
-    tolerance,
 )
 from .guards.verify import hidden_crossing, unseen_crossing
 from .guards.zeno import EventLimits
@@ -153,6 +153,7 @@ class _Outcome:
     t_prev: float  # the last step before t (for the simultaneity test)
     x_prev: np.ndarray
     located: list[int]  # the events located at t
+    ends: tuple | None = None  # the events' values at t_prev and t, if the kernel gave them
 
 
 class _Run:
@@ -172,7 +173,10 @@ class _Run:
         self.t_start, self.t_end = t_start, t_end
         values = _values(automaton.parameters, automaton.parameters, parameters, "parameter")
         self.p = tuple(float(v) for v in values)  # Python floats: faster in the kernels
-        automaton.check_parameter_values(dict(zip(automaton.parameters, self.p)))
+        self.p_array = np.array(self.p, dtype=float)  # for the compiled backend
+        given = dict(zip(automaton.parameters, self.p))
+        if not automaton.constraints_hold(given):  # compiled; the slow check says which fails
+            automaton.check_parameter_values(given)
         self.x0 = _values(automaton.states, automaton.initial_state, initial_state, "state")
         mode = automaton.initial_mode if initial_mode is None else initial_mode
         automaton.mode(mode)  # raises ModelError for an unknown mode
@@ -265,7 +269,7 @@ class _Run:
 
         Returns
         -------
-        mode, x, compiled mode, branches
+        mode, x, compiled mode, branches, and the mode's guards there (a ``GuardProbe``)
         """
         tol = self.options.guard_tol
         for taken in range(self.options.max_cascade + 1):
@@ -277,25 +281,21 @@ class _Run:
                     cm = self.compiled.mode(mode, sliding)
                 except NotSlidable:  # unless an edge leaves the mode at once
                     chatters = True
-            fired = []
-            if cm.guards:
-                sizes = cm.guard_sizes(t, x, self.p)
-                fired = [
-                    g
-                    for g, size in zip(cm.guards, sizes)
-                    if g.index not in skip
-                    and fires_at_entry(
-                        g.value(t, x, self.p, sigma), tolerance(tol, size), g.direction
-                    )
-                    and g.enabled(t, x, self.p)
-                ]
+            probe = GuardProbe(cm, t, x, self.p, sigma, tol)
+            fired = [
+                g
+                for g, value, delta in zip(cm.guards, probe.values, probe.deltas)
+                if g.index not in skip
+                and fires_at_entry(value, delta, g.direction)
+                and g.enabled(t, x, self.p)
+            ]
             if not fired and cm.invariant is not None:
-                fired = self.leaving(cm, t, x, sigma, skip)
+                fired = self.leaving(cm, t, x, sigma, skip, probe)
             if not fired:
                 if chatters:
                     raise self.chattering(cm, min(sliding), t, x, mode)
                 self.check_invariant(cm, t, x, "entered", mode)
-                return mode, x, cm, sigma
+                return mode, x, cm, sigma, probe
             if taken == self.options.max_cascade:
                 break
             mode, x = self.take(_best(fired), t, x, mode, instant=False)
@@ -310,7 +310,7 @@ class _Run:
             mode,
         )
 
-    def leaving(self, cm: CompiledMode, t: float, x, sigma, skip) -> list:
+    def leaving(self, cm: CompiledMode, t: float, x, sigma, skip, probe: GuardProbe) -> list:
         """The edges whose guards are on their surface and move at once to their firing side
         *out of the mode's invariant*: the state is on the boundary of its mode and leaving it.
 
@@ -320,11 +320,9 @@ class _Run:
         ``10*delta``, along the flow.
         """
         tol, p = self.options.guard_tol, self.p
-        sizes = cm.guard_sizes(t, x, p)
         leaving = []
-        for g, size in zip(cm.guards, sizes):
-            delta = tolerance(tol, size)
-            if g.index in skip or g.direction == 0 or abs(g.value(t, x, p, sigma)) > delta:
+        for g, value, delta in zip(cm.guards, probe.values, probe.deltas):
+            if g.index in skip or g.direction == 0 or abs(value) > delta:
                 continue
             rate = cm.lie_derivative("guard", g.index)(t, x, p, sigma)
             if rate != 0:
@@ -378,11 +376,14 @@ class _Run:
         return guard.target, x_after
 
     # -- one segment ---------------------------------------------------------------------------
-    def integrate(self, cm: CompiledMode, mode, t0: float, x0: np.ndarray, sigma):
-        """Integrate one segment of ``mode`` from ``(t0, x0)`` with branches ``sigma`` to its
-        first event or the end."""
+    def integrate(self, cm: CompiledMode, mode, t0: float, x0: np.ndarray, sigma, probe):
+        """Integrate one segment of ``mode`` from ``(t0, x0)`` with branches ``sigma`` (and
+        its guards there, ``probe``) to its first event or the end."""
         opts, p = self.options, self.p
-        events = segment_events(cm, t0, x0, p, sigma, opts.guard_tol)
+        kernel = self.kernel(cm, mode)
+        events = segment_events(
+            cm, t0, x0, p, sigma, opts.guard_tol, functions=kernel is None, probe=probe
+        )
 
         def solve(fun):
             return solve_ivp(
@@ -398,10 +399,25 @@ class _Run:
             )
 
         failures: list[tuple[float, Exception]] = []
-        try:
-            sol = solve(bind(cm.flow, p, sigma))
-        except (ArithmeticError, ValueError) as exc:
-            sol = self.guarded(solve, cm, sigma, failures, exc, t0, x0, mode)
+        if kernel is not None:
+            sol = kernel.segment(
+                cm,
+                t0,
+                x0,
+                self.t_end,
+                self.p_array,
+                sigma,
+                events,
+                opts.rtol,
+                opts.atol,
+                opts.max_step,
+                opts.method,
+            )
+        else:
+            try:
+                sol = solve(bind(cm.flow, p, sigma))
+            except (ArithmeticError, ValueError) as exc:
+                sol = self.guarded(solve, cm, sigma, failures, exc, t0, x0, mode)
         if sol.status == -1:
             self.keep(sol.t, sol.y, sol, mode, sol.nfev)
             t, x = float(sol.t[-1]), sol.y[:, -1]
@@ -421,6 +437,15 @@ class _Run:
                 mode,
             )
         return self.outcome(sol, events, mode), events
+
+    def kernel(self, cm: CompiledMode, mode):
+        """The compiled kernel for a segment of ``cm``, or ``None`` for scipy."""
+        if self.options.backend != "compiled":
+            return None
+        from .compiled import kernel  # numba is optional
+
+        found = kernel(self.compiled, mode)
+        return found if found.supports(cm) else None
 
     def outcome(self, sol, events: list[SegmentEvent], mode) -> _Outcome:
         """Keep the segment, up to a crossing hidden inside a step if there is one."""
@@ -443,6 +468,7 @@ class _Run:
             t_prev=float(t[before]),
             x_prev=y[:, before],
             located=located,
+            ends=getattr(sol, "ends", None),
         )
 
     def hidden(self, sol, events: list[SegmentEvent], located) -> tuple[float, int] | None:
@@ -450,6 +476,8 @@ class _Run:
         one hidden inside a step (:func:`~hybridrill.guards.verify.hidden_crossing`), or one
         before the event scipy stopped at, in that event's step
         (:func:`~hybridrill.guards.verify.unseen_crossing`)."""
+        if hasattr(sol, "hidden"):  # a compiled segment: the kernel looked already
+            return sol.hidden
         found = None
         columns = list(zip(sol.t, sol.y.T))
         for k, event in enumerate(events):
@@ -518,8 +546,11 @@ class _Run:
             if k in outcome.located:
                 happened.append(event)
             elif not event.band and outcome.t_prev < outcome.t:
-                before = event.function(outcome.t_prev, outcome.x_prev)
-                now = event.function(outcome.t, outcome.x)
+                if outcome.ends is not None:  # computed by the compiled kernel
+                    before, now = outcome.ends[0][k], outcome.ends[1][k]
+                else:
+                    before = event.function(outcome.t_prev, outcome.x_prev)
+                    now = event.function(outcome.t, outcome.x)
                 if crossed(before, now, event.delta, event.direction):
                     happened.append(event)
         return happened
@@ -545,10 +576,10 @@ class _Run:
 
     def loop(self, t: float, x: np.ndarray, mode) -> Result:
         self._where = (t, x, mode)
-        mode, x, cm, sigma = self.enter(mode, t, x)
+        mode, x, cm, sigma, probe = self.enter(mode, t, x)
         while t < self.t_end:
             self._where = (t, x, mode)
-            outcome, events = self.integrate(cm, mode, t, x, sigma)
+            outcome, events = self.integrate(cm, mode, t, x, sigma, probe)
             t, x = outcome.t, outcome.x
             self._where = (t, x, mode)
             if outcome.finished:
@@ -571,7 +602,7 @@ class _Run:
                 skip = frozenset(e.index for e in happened if e.band and e.kind == "edge")
                 forced = {e.index: float(e.direction) for e in happened if e.kind == "slide"}
             # a new mode, or new branches of the same one: guards may now be past their surface
-            mode, x, cm, sigma = self.enter(mode, t, x, skip, forced)
+            mode, x, cm, sigma, probe = self.enter(mode, t, x, skip, forced)
         self.check_invariant(cm, t, x, "ended in", mode)
         return self.result("completed", "", t, x, mode)
 

@@ -11,7 +11,7 @@ Executors:
 
 * ``jobs=1``: in this process;
 * ``jobs=N``: ``N`` local processes (:class:`concurrent.futures.ProcessPoolExecutor`), each of
-  which loads and compiles the model once;
+  which loads and compiles the model once, sent batches of points (:func:`run_points`);
 * ``scheduler=ADDRESS``: a :mod:`dask.distributed` cluster (the workers must be able to read the
   model file and import hybridrill).
 """
@@ -33,7 +33,7 @@ import numpy as np
 from .analysis import model_metrics
 from .errors import ModelError, SimulationStopped
 
-__all__ = ["Grid", "parse_grid", "Sweep", "run_point", "read_rows"]
+__all__ = ["Grid", "parse_grid", "Sweep", "run_point", "run_points", "read_rows"]
 
 FIXED_COLUMNS = ("status", "classification", "message", "t_final", "n_events", "wall_s")
 METRIC_COLUMNS = (
@@ -157,6 +157,20 @@ def run_point(
     return row
 
 
+def run_points(
+    path: str,
+    points: Sequence[Mapping[str, float]],
+    t_end: float | None = None,
+    window: tuple[float, float] | None = None,
+    settings: Mapping[str, object] | None = None,
+) -> list[dict]:
+    """Run a batch of points in this process (:func:`run_point` for each) and return their
+    rows: the unit of work a sweep sends to a worker, so that the model is loaded and
+    compiled (with ``backend="compiled"``: its numba kernels loaded) once per process and the
+    cost of sending work is paid once per batch."""
+    return [run_point(path, point, t_end, window, settings) for point in points]
+
+
 def _flatten(metrics: Mapping) -> dict:
     flat = {k: v for k, v in metrics.items() if k not in ("window", "return_map", "classification")}
     if "window" in metrics:
@@ -207,6 +221,8 @@ class Sweep:
         Parameters set for every point (``--set``).
     t_end, window, settings : optional
         As for :func:`run_point`.
+    batch_size : int
+        Most points per unit of work sent to a process or a Dask worker (:func:`run_points`).
     """
 
     model_path: str
@@ -216,6 +232,7 @@ class Sweep:
     t_end: float | None = None
     window: tuple[float, float] | None = None
     settings: Mapping[str, object] = field(default_factory=dict)
+    batch_size: int = 50
 
     def __post_init__(self) -> None:
         model = _model(self.model_path)
@@ -310,19 +327,35 @@ class Sweep:
             if new:
                 writer.writeheader()
                 handle.flush()
+            synced = time.monotonic()
             for point, row in self._results(todo, jobs, scheduler):
                 row.update(zip((g.name for g in self.grids), point))
                 writer.writerow({k: _cell(v) for k, v in row.items()})
-                handle.flush()
-                os.fsync(handle.fileno())
+                handle.flush()  # a killed sweep keeps every row written
+                if time.monotonic() - synced > 1.0:  # on disk at least every second
+                    os.fsync(handle.fileno())
+                    synced = time.monotonic()
                 done += 1
                 if progress is not None:
                     progress(done, total)
+            os.fsync(handle.fileno())
         return len(todo), total
 
     def _arguments(self, point: tuple[float, ...]) -> tuple:
         parameters = {**self.fixed, **dict(zip((g.name for g in self.grids), point))}
         return (self.model_path, parameters, self.t_end, self.window, dict(self.settings))
+
+    def _batch(self, points: Sequence[tuple[float, ...]]) -> tuple:
+        """The arguments of :func:`run_points` for a batch of points."""
+        names = [g.name for g in self.grids]
+        parameters = [{**self.fixed, **dict(zip(names, point))} for point in points]
+        return (self.model_path, parameters, self.t_end, self.window, dict(self.settings))
+
+    def batches(self, todo: Sequence[tuple[float, ...]], workers: int) -> list[list]:
+        """``todo`` cut into batches: about eight per worker, at most ``batch_size`` points
+        each (a killed sweep loses at most the batches that were running)."""
+        size = max(1, min(self.batch_size, math.ceil(len(todo) / (8 * workers))))
+        return [list(todo[i : i + size]) for i in range(0, len(todo), size)]
 
     def _results(self, todo, jobs: int, scheduler: str | None):
         if scheduler is not None:
@@ -332,9 +365,11 @@ class Sweep:
                 yield point, run_point(*self._arguments(point))
         else:
             with ProcessPoolExecutor(max_workers=jobs) as pool:
-                futures = {pool.submit(run_point, *self._arguments(p)): p for p in todo}
+                futures = {
+                    pool.submit(run_points, *self._batch(b)): b for b in self.batches(todo, jobs)
+                }
                 for future in as_completed(futures):
-                    yield futures[future], future.result()
+                    yield from zip(futures[future], future.result())
 
     def _dask(self, todo, scheduler: str):
         try:
@@ -345,9 +380,13 @@ class Sweep:
                 "--scheduler needs dask.distributed: pip install 'hybridrill[dask]'"
             ) from None
         with Client(scheduler) as client:
-            futures = {client.submit(run_point, *self._arguments(p), pure=False): p for p in todo}
+            workers = max(1, sum(client.nthreads().values()))
+            futures = {
+                client.submit(run_points, *self._batch(b), pure=False): b
+                for b in self.batches(todo, workers)
+            }
             for future in dask_completed(futures):
-                yield futures[future], future.result()
+                yield from zip(futures[future], future.result())
 
 
 def _cell(value: object) -> object:

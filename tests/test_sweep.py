@@ -181,3 +181,18 @@ def test_a_sweep_with_other_settings_is_not_mixed_in(tmp_path):
     with pytest.raises(ModelError, match="fixed differ"):
         Sweep(NAVARRO, grids, str(out), t_end=30.0, fixed={"Kw": 0.1}).run()
     assert Sweep(NAVARRO, grids, str(out), t_end=30.0).run() == (0, 2)
+
+
+def test_batches_hold_every_pending_point_exactly_once(tmp_path):
+    sweep = Sweep(
+        NAVARRO,
+        [parse_grid("Omega=4:20:33"), parse_grid("Wob0=0.1:2:20")],
+        str(tmp_path / "r.csv"),
+    )
+    todo = sweep.points()
+    for workers in (1, 2, 7):
+        batches = sweep.batches(todo, workers)
+        assert [p for batch in batches for p in batch] == todo
+        assert max(len(b) for b in batches) <= sweep.batch_size
+        assert len(batches) >= min(len(todo), 7 * workers)  # work for every worker
+    assert sweep.batches(todo[:3], 2) == [[p] for p in todo[:3]]

@@ -26,6 +26,7 @@ follow, and the run stops with a diagnosis.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -33,6 +34,7 @@ from ..compile import CompiledMode, bind
 
 __all__ = [
     "SLIDING",
+    "GuardProbe",
     "SegmentEvent",
     "tolerance",
     "fires_at_entry",
@@ -150,6 +152,26 @@ def initial_branches(
     return tuple(sigma), frozenset(sliding)
 
 
+class GuardProbe:
+    """The guards of a mode at one instant ``(t, x)`` with branches ``sigma``: their values
+    and zero tolerances, computed once and shared by the entry check
+    (:meth:`hybridrill.simulate._Run.enter`) and the next segment's events
+    (:func:`segment_events`).
+
+    Attributes
+    ----------
+    values : list of float
+        ``g(t, x)`` of each guard, with the branches frozen.
+    deltas : list of float
+        The zero tolerance of each guard (:func:`tolerance` of its magnitude).
+    """
+
+    def __init__(self, cm: CompiledMode, t: float, x, p: tuple, sigma, guard_tol: float):
+        self.values = [g.value(t, x, p, sigma) for g in cm.guards]
+        sizes = cm.guard_sizes(t, x, p) if cm.guards else ()
+        self.deltas = [tolerance(guard_tol, size) for size in sizes]
+
+
 @dataclass
 class SegmentEvent:
     """One terminal event of a segment and what its crossing means.
@@ -161,25 +183,38 @@ class SegmentEvent:
         along a surface (its equivalent branch reaching +1 or -1).
     index : int
         The guard's or surface's index in the compiled mode.
-    function : callable
-        The scipy event function ``(t, x) -> float`` (with ``terminal`` and ``direction``).
+    function : callable or None
+        The scipy event function ``(t, x) -> float`` (with ``terminal`` and ``direction``);
+        ``None`` when the segment is integrated by the compiled backend.
     rate : callable or None
-        Its time derivative along the flow, ``(t, x) -> float`` (``None`` for a band).
+        Its time derivative along the flow, ``(t, x) -> float`` (``None`` for a band, and on
+        the compiled backend).
     delta : float
         Its zero tolerance.
     direction : int
     band : bool
         Whether this is the band of a function that started tangent to its surface: leaving
         the band only restarts the segment.
+    raw : int
+        The index of the function among the mode's guards followed by its surfaces (the order
+        of the compiled backend's kernels); -1 for a slide event.
+    shift, width, shown : float
+        What :attr:`function` is, in numbers: ``raw - shift``, or ``|raw - shift| - width``
+        for a band (``width > 0``); at the segment's first instant ``shown`` instead, unless it
+        is NaN.
     """
 
     kind: str
     index: int
-    function: Function
+    function: Function | None
     rate: Function | None
     delta: float
     direction: int
     band: bool = False
+    raw: int = -1
+    shift: float = 0.0
+    width: float = 0.0
+    shown: float = math.nan
 
 
 def _scipy_event(function: Function, direction: int, t0: float, start: float | None) -> Function:
@@ -195,22 +230,38 @@ def _scipy_event(function: Function, direction: int, t0: float, start: float | N
     return function
 
 
-def _event(kind, index, value, rate, direction, delta, moving, t0, x0, p, sigma) -> SegmentEvent:
-    """One segment event; ``moving`` is the sign of motion if it starts on its surface."""
-    rate = bind(rate, p, sigma)
-    if moving is None:  # off its surface: the function itself
-        function = _scipy_event(bind(value, p, sigma), direction, t0, None)
-        return SegmentEvent(kind, index, function, rate, delta, direction)
-    start = value(t0, x0, p, sigma)
-    if moving == 0:  # tangent: restart once it has left a band around the surface
-        band = 4.0 * delta
-        function = _scipy_event(lambda t, y: abs(value(t, y, p, sigma) - start) - band, 1, t0, None)
-        return SegmentEvent(kind, index, function, None, delta, 1, band=True)
-    # on its surface and leaving it: shift it to be exactly zero at t0, and show scipy the side
-    # it moves to, so that leaving is not a crossing but coming back is
-    side = delta if moving > 0 else -delta
-    function = _scipy_event(lambda t, y: value(t, y, p, sigma) - start, direction, t0, side)
-    return SegmentEvent(kind, index, function, rate, delta, direction)
+def _event(kind, index, raw, value, rate, direction, delta, moving, at, functions):
+    """One segment event of raw function ``raw``; ``moving`` is the sign of motion if it
+    starts on its surface; ``at`` is ``(t0, x0, p, sigma)``; ``functions``: also make its
+    scipy event function and rate."""
+    t0, x0, p, sigma = at
+    event = SegmentEvent(kind, index, None, None, delta, direction, raw=raw)
+    if moving is not None:
+        event.shift = value(t0, x0, p, sigma)
+        if moving == 0:  # tangent: restart once it has left a band around the surface
+            event.band, event.width, event.direction = True, 4.0 * delta, 1
+        else:  # leaving it: zero at t0, shown on the side it moves to (see the module doc)
+            event.shown = delta if moving > 0 else -delta
+    if functions:
+        _attach(event, value, rate, t0, p, sigma)
+    return event
+
+
+def _attach(event: SegmentEvent, value, rate, t0: float, p, sigma) -> None:
+    """Give ``event`` its scipy event function and rate, made from its numbers."""
+    start, band = event.shift, event.width
+    if event.band:
+        event.function = _scipy_event(
+            lambda t, y: abs(value(t, y, p, sigma) - start) - band, 1, t0, None
+        )
+        return
+    event.rate = bind(rate, p, sigma)
+    if math.isnan(event.shown):  # off its surface: the function itself
+        event.function = _scipy_event(bind(value, p, sigma), event.direction, t0, None)
+    else:
+        event.function = _scipy_event(
+            lambda t, y: value(t, y, p, sigma) - start, event.direction, t0, event.shown
+        )
 
 
 def _motion(cm: CompiledMode, kind: str, index: int, t0, x0, p, sigma) -> float:
@@ -223,22 +274,30 @@ def _motion(cm: CompiledMode, kind: str, index: int, t0, x0, p, sigma) -> float:
 
 
 def segment_events(
-    cm: CompiledMode, t0: float, x0, p: tuple, sigma: Sequence[float], guard_tol: float
+    cm: CompiledMode,
+    t0: float,
+    x0,
+    p: tuple,
+    sigma: Sequence[float],
+    guard_tol: float,
+    functions: bool = True,
+    probe: GuardProbe | None = None,
 ) -> list[SegmentEvent]:
     """The events of a segment of mode ``cm`` that starts at ``(t0, x0)`` with branches
-    ``sigma``: one per guard, then one per surface that depends on time or the state."""
-    events: list[SegmentEvent] = []
+    ``sigma``: one per guard, then one per surface that depends on time or the state.
+    Without ``functions``, only their numbers (for the compiled backend, which evaluates them
+    in its kernels); ``probe``: the guards at ``(t0, x0)``, if the caller has them."""
+    specs = []  # (kind, index, raw index, value, rate, direction, delta, moving)
     n = len(cm.guards)
-    sizes = cm.guard_sizes(t0, x0, p) if n else ()
+    if probe is None:
+        probe = GuardProbe(cm, t0, x0, p, sigma, guard_tol)
     for j, guard in enumerate(cm.guards):
-        delta = tolerance(guard_tol, sizes[j])
-        rate = cm.lie_derivative("guard", j)
+        delta = probe.deltas[j]
+        rate = cm.lie_derivative("guard", j) if functions else None
         moving = None
-        if abs(guard.value(t0, x0, p, sigma)) <= delta:  # as the segment will see it
+        if abs(probe.values[j]) <= delta:  # as the segment will see it
             moving = _motion(cm, "guard", j, t0, x0, p, sigma)
-        events.append(
-            _event("edge", j, guard.value, rate, guard.direction, delta, moving, t0, x0, p, sigma)
-        )
+        specs.append(("edge", j, j, guard.value, rate, guard.direction, delta, moving))
     sizes = cm.surface_magnitudes(t0, x0, p, sigma) if cm.surfaces else ()
     for i, dynamic in enumerate(cm.dynamic):
         if not dynamic:
@@ -247,10 +306,10 @@ def segment_events(
         moving = None
         if abs(cm.surface_values[i](t0, x0, p, sigma)) <= delta:
             moving = sigma[i]  # the branch chosen is the side the flow moves the state to
-        rate = cm.lie_derivative("surface", i)
-        events.append(
-            _event("surface", i, cm.surface_values[i], rate, 0, delta, moving, t0, x0, p, sigma)
-        )
+        rate = cm.lie_derivative("surface", i) if functions else None
+        specs.append(("surface", i, n + i, cm.surface_values[i], rate, 0, delta, moving))
+    at = (t0, x0, p, sigma)
+    events = [_event(*spec, at, functions) for spec in specs]
     for i, value in cm.slide_values.items():  # the sliding ends when |σ_eq| reaches 1
         branch = bind(value, p, sigma)
         for side in (1.0, -1.0):

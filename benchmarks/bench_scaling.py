@@ -1,0 +1,81 @@
+"""Benchmark: how the wall time per simulated second grows with the number of inertias.
+
+The multi-section drillstring of :func:`hybridrill.components.drillstring` with n = 2, 5, 10,
+20, 50 inertias (``Omega = 16``, ``Wob0 = 1``, from rest), on the scipy and the compiled
+backend, in one process. For each: the compile time (sympy and, for the compiled backend,
+numba; in this process, with whatever kernel cache there is), the wall time per simulated
+second (median of repeats, after a first run that compiles), right-hand-side evaluations,
+events, and the compiled backend's speed-up. A run that stops early (Zeno behaviour) is
+reported with its diagnosis, its time per second of what it simulated.
+
+    python benchmarks/bench_scaling.py [--t-end 20] [--repeats 3] [--sizes 2 5 10 20 50]
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+
+from hybridrill import SimulationStopped, simulate
+from hybridrill.components import drillstring
+
+
+def run(automaton, t_end: float, backend: str):
+    """A run (or, if it stopped early, its partial result) and its diagnosis."""
+    try:
+        return simulate(automaton, t_end, parameters={"Omega": 16.0}, backend=backend), ""
+    except SimulationStopped as stop:
+        return stop.result, stop.message
+
+
+def measure(automaton, t_end: float, repeats: int, backend: str) -> dict:
+    first, _ = run(automaton, t_end, backend)
+    walls = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result, message = run(automaton, t_end, backend)
+        walls.append(time.perf_counter() - start)
+    simulated = result.t_final - result.t_start
+    return {
+        "compile": first.timing["compile_s"],
+        "per_second": statistics.median(walls) / simulated if simulated > 0 else float("nan"),
+        "rhs": result.counters.n_rhs,
+        "events": result.counters.n_events,
+        "status": result.status if not message else f"{result.status} at t = "
+        f"{result.t_final:.3g}: {message[:90]}",
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--t-end", type=float, default=20.0)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[2, 5, 10, 20, 50])
+    args = parser.parse_args()
+    print(
+        f"machine: {platform.machine()}, Python {platform.python_version()}; "
+        f"{args.t_end:g} s of the drillstring from rest, Omega = 16, Wob0 = 1, "
+        f"median of {args.repeats}"
+    )
+    print(
+        f"{'n':>3} {'backend':<9} {'compile [s]':>11} {'wall/sim s [ms]':>16} {'rhs':>8} "
+        f"{'events':>7} {'speed-up':>9}"
+    )
+    for n in args.sizes:
+        rows = {}
+        for backend in ("scipy", "compiled"):
+            automaton = drillstring(n).flatten()  # a fresh automaton: compiled from scratch
+            rows[backend] = measure(automaton, args.t_end, args.repeats, backend)
+        for backend, row in rows.items():
+            speedup = rows["scipy"]["per_second"] / row["per_second"]
+            print(
+                f"{n:3d} {backend:<9} {row['compile']:11.2f} {1e3 * row['per_second']:16.3f} "
+                f"{row['rhs']:8d} {row['events']:7d} {speedup:9.1f}"
+                + ("" if row["status"] == "completed" else f"  ({row['status']})")
+            )
+
+
+if __name__ == "__main__":
+    main()
