@@ -1,4 +1,4 @@
-"""Benchmark: hybridrill's scipy backend against a hand-written solve_ivp event loop.
+"""Benchmark: hybridrill's scipy and compiled backends against a hand-written solve_ivp loop.
 
 The model is the 1-DOF stick-slip oscillator of ``examples/spring_bit.toml``. Both sides use the
 same method, tolerances and dense output, and run in this one process, interleaved, so that the
@@ -88,11 +88,17 @@ def main() -> None:
     compile_s = first.timing["compile_s"]
     params = dict(model.parameters)
 
-    ours, theirs = [], []
+    fast_settings = dict(settings, backend="compiled")
+    fast_compile_s = model.simulate(t_end=args.t_end, **fast_settings).timing["compile_s"]
+
+    ours, theirs, fast = [], [], []
     for _ in range(args.repeats):
         start = time.perf_counter()
         result = model.simulate(t_end=args.t_end, **settings)
         ours.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        fast_result = model.simulate(t_end=args.t_end, **fast_settings)
+        fast.append(time.perf_counter() - start)
         start = time.perf_counter()
         switches, nfev = hand_written(params, args.t_end, args.method, args.rtol, args.atol)
         theirs.append(time.perf_counter() - start)
@@ -107,11 +113,18 @@ def main() -> None:
         f"model: {EXAMPLE.name}, t_end = {args.t_end:g} s, {args.method}, "
         f"rtol = {args.rtol:g}, atol = {args.atol:g}, {args.repeats} repeats, interleaved"
     )
-    print(f"compile (once, cached afterwards): {compile_s:.3f} s")
+    print(
+        f"compile (once, cached afterwards): {compile_s:.3f} s; compiled backend "
+        f"{fast_compile_s:.3f} s"
+    )
     print(f"{'':24} {'min [s]':>10} {'median [s]':>11} {'rhs evals':>10} {'events':>7}")
     print(
         f"{'hybridrill (scipy)':24} {min(ours):10.4f} {statistics.median(ours):11.4f} "
         f"{result.counters.n_rhs:10d} {result.counters.n_events:7d}"
+    )
+    print(
+        f"{'hybridrill (compiled)':24} {min(fast):10.4f} {statistics.median(fast):11.4f} "
+        f"{fast_result.counters.n_rhs:10d} {fast_result.counters.n_events:7d}"
     )
     print(
         f"{'hand-written loop':24} {min(theirs):10.4f} {statistics.median(theirs):11.4f} "
@@ -121,7 +134,13 @@ def main() -> None:
         f"ratio hybridrill / hand-written: min {min(ours) / min(theirs):.3f}, "
         f"median {statistics.median(ours) / statistics.median(theirs):.3f} (target <= 1.5)"
     )
+    print(
+        f"ratio hand-written / compiled: min {min(theirs) / min(fast):.1f}, "
+        f"median {statistics.median(theirs) / statistics.median(fast):.1f}"
+    )
+    fast_agreement = float(np.max(np.abs(fast_result.trace.times() - ours_switches)))
     print(f"largest difference of switching times: {agreement:.3g} s")
+    print(f"largest difference of switching times, compiled vs scipy: {fast_agreement:.3g} s")
     if not math.isfinite(agreement) or len(ours_switches) != len(switches):
         raise SystemExit("the two loops disagree")
 

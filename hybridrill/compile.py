@@ -164,6 +164,8 @@ class CompiledMode:
             bool(s.expr.free_symbols & varying) and i not in self.sliding
             for i, s in enumerate(self.surfaces)
         ]
+        self._jumps = self._jump_sizes()
+        self._inert: dict[tuple, frozenset[int]] = {}
         self.guards: list[CompiledGuard] = [
             CompiledGuard(
                 edge,
@@ -225,6 +227,42 @@ class CompiledMode:
         ]
         for i, sigma in zip(order, branches):
             self.slide_values[i] = self._kernel(equivalent[sigma], f"slide{i}")
+
+    def _jump_sizes(self) -> Numeric | None:
+        """``jumps(p) -> list``: for each surface whose jump does not depend on time, the
+        states or other branches, the size of that jump: the sum of ``|e(s_i = +1) - e(s_i =
+        -1)|`` and ``|e(s_i = 0) - e(s_i = -1)|`` over the flow, the guards and the other
+        surfaces ``e``; ``-1`` for the others (never inert)."""
+        exprs = [*self._flow_frozen, *self._guards_frozen]
+        varying = {TIME, *self._x, *self._s}
+        sizes = []
+        for i, branch in enumerate(self._s):
+            others = [s.expr for k, s in enumerate(self.surfaces) if k != i]
+            terms = []
+            for e in [*exprs, *others]:
+                if not e.has(branch):
+                    continue
+                low = e.subs(branch, -1)
+                terms += [sp.expand(e.subs(branch, 1) - low), sp.expand(e.subs(branch, 0) - low)]
+            if any(term.free_symbols & varying for term in terms):
+                sizes.append(sp.Integer(-1))
+            else:
+                sizes.append(sp.Add(*(sp.Abs(term) for term in terms)))
+        if not sizes or all(size == -1 for size in sizes):
+            return None
+        return generate([Argument("p", self._p)], sizes, "jumps")
+
+    def inert(self, p: tuple) -> frozenset[int]:
+        """The surfaces that are no discontinuity for parameter values ``p``: the flow, the
+        guards and the other surfaces take the same value on both sides (``Tc*sign(omega)``
+        with ``Tc = 0``). Crossing one is no event. Cached per ``p``."""
+        found = self._inert.get(p)
+        if found is None:
+            found = frozenset()
+            if self._jumps is not None:
+                found = frozenset(i for i, size in enumerate(self._jumps(p)) if size == 0)
+            self._inert[p] = found
+        return found
 
     def rate(self, h: sp.Expr) -> sp.Expr:
         """``dh/dt`` along the frozen flow."""

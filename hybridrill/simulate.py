@@ -174,6 +174,7 @@ class _Run:
         values = _values(automaton.parameters, automaton.parameters, parameters, "parameter")
         self.p = tuple(float(v) for v in values)  # Python floats: faster in the kernels
         self.p_array = np.array(self.p, dtype=float)  # for the compiled backend
+        self._kernel = None  # its kernel, once found
         given = dict(zip(automaton.parameters, self.p))
         if not automaton.constraints_hold(given):  # compiled; the slow check says which fails
             automaton.check_parameter_values(given)
@@ -442,9 +443,11 @@ class _Run:
         """The compiled kernel for a segment of ``cm``, or ``None`` for scipy."""
         if self.options.backend != "compiled":
             return None
-        from .compiled import kernel  # numba is optional
+        found = self._kernel
+        if found is None or cm.key not in found.index:
+            from .compiled import kernel  # numba is optional
 
-        found = kernel(self.compiled, mode)
+            found = self._kernel = kernel(self.compiled, mode)
         return found if found.supports(cm) else None
 
     def outcome(self, sol, events: list[SegmentEvent], mode) -> _Outcome:

@@ -407,3 +407,19 @@ def test_tangent_start_leaving_to_the_firing_side_does_not_fire():
     result = simulate(system, 4.0, **TIGHT)
     assert result.trace.modes == ["a", "b"]
     assert result.trace[0].t_end == pytest.approx(3.0, abs=1e-8)  # t**3/3 - t**2 = 0
+
+
+def test_a_discontinuity_that_jumps_by_zero_is_no_event():
+    """``Tc*sign(v)`` with ``Tc = 0`` is no discontinuity: its surface is not watched (a
+    string of many frictionless inertias would otherwise count every zero of every speed)."""
+    spring = HybridAutomaton(
+        ["x", "v"],
+        [Mode("m", {"x": "v", "v": "-x - Tc*sign(v)"})],
+        parameters={"Tc": 0.0},
+        initial_state={"x": 1.0, "v": 0.0},
+    )
+    free = simulate(spring, 10.0, **TIGHT)
+    assert free.counters.n_crossings == 0 and free.counters.n_events == 0
+    assert free(10.0)[0] == pytest.approx(math.cos(10.0), abs=1e-8)
+    rubbing = simulate(spring, 10.0, parameters={"Tc": 0.05}, **TIGHT)
+    assert rubbing.counters.n_crossings >= 3  # v changes sign about every pi

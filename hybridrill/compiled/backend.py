@@ -40,6 +40,9 @@ __all__ = ["METHODS", "MAX_MODES", "Kernel", "CompiledSegment", "kernel"]
 METHODS = {"RK45": 0, "DOP853": 1}
 """The integration methods of the compiled backend and their codes in the kernels."""
 
+_NONE = np.empty(0)
+_NONE.flags.writeable = False  # shared by the events that did not occur
+
 MAX_MODES = 256
 """Most modes in one kernel; a run that reaches others integrates them with scipy."""
 
@@ -173,7 +176,7 @@ class Kernel:
         """Integrate a segment of ``cm`` (see :func:`hybridrill.compiled.integrator.segment`)."""
         out = self._call(cm, t0, x0, t_bound, p, sigma, events, rtol, atol, max_step, method)
         status, located, nfev, ts, ys, t_old, h, y_old, coef, hidden_t, hidden_k, ends = out
-        t_events = [np.empty(0) for _ in events]
+        t_events = [_NONE] * len(events)
         if located >= 0:
             t_events[located] = ts[-1:]
         return CompiledSegment(

@@ -284,7 +284,8 @@ def segment_events(
     probe: GuardProbe | None = None,
 ) -> list[SegmentEvent]:
     """The events of a segment of mode ``cm`` that starts at ``(t0, x0)`` with branches
-    ``sigma``: one per guard, then one per surface that depends on time or the state.
+    ``sigma``: one per guard, then one per surface that depends on time or the state and is
+    a discontinuity for these parameter values (see :meth:`CompiledMode.inert`).
     Without ``functions``, only their numbers (for the compiled backend, which evaluates them
     in its kernels); ``probe``: the guards at ``(t0, x0)``, if the caller has them."""
     specs = []  # (kind, index, raw index, value, rate, direction, delta, moving)
@@ -299,8 +300,9 @@ def segment_events(
             moving = _motion(cm, "guard", j, t0, x0, p, sigma)
         specs.append(("edge", j, j, guard.value, rate, guard.direction, delta, moving))
     sizes = cm.surface_magnitudes(t0, x0, p, sigma) if cm.surfaces else ()
+    inert = cm.inert(p)
     for i, dynamic in enumerate(cm.dynamic):
-        if not dynamic:
+        if not dynamic or i in inert:
             continue
         delta = tolerance(guard_tol, sizes[i])
         moving = None
