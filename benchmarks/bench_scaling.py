@@ -43,8 +43,9 @@ def measure(automaton, t_end: float, repeats: int, backend: str) -> dict:
         "per_second": statistics.median(walls) / simulated if simulated > 0 else float("nan"),
         "rhs": result.counters.n_rhs,
         "events": result.counters.n_events,
-        "status": result.status if not message else f"{result.status} at t = "
-        f"{result.t_final:.3g}: {message[:90]}",
+        "status": result.status
+        if not message
+        else f"{result.status} at t = {result.t_final:.3g}: {message[:90]}",
     }
 
 

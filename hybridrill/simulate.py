@@ -143,7 +143,7 @@ def _values(names, defaults, overrides, kind: str) -> np.ndarray:
     return np.array([values[n] for n in names], dtype=float)
 
 
-@dataclass
+@dataclass(slots=True)
 class _Outcome:
     """How a segment ended."""
 
@@ -452,7 +452,9 @@ class _Run:
 
     def outcome(self, sol, events: list[SegmentEvent], mode) -> _Outcome:
         """Keep the segment, up to a crossing hidden inside a step if there is one."""
-        located = [k for k, te in enumerate(sol.t_events) if len(te)] if sol.t_events else []
+        located = getattr(sol, "located", None)  # a compiled segment knows it
+        if located is None:
+            located = [k for k, te in enumerate(sol.t_events) if len(te)] if sol.t_events else []
         t, y = sol.t, sol.y
         hidden = self.hidden(sol, events, located)
         if hidden is not None:

@@ -105,8 +105,9 @@ class CompiledSegment:
     """One segment integrated by the compiled kernel, with the attributes of scipy's
     ``OdeResult`` that :mod:`hybridrill.simulate` reads, ``hidden``: the earliest crossing
     that the end-point test missed, as ``(t, event index)``, found by the kernel as
-    :meth:`hybridrill.simulate._Run.hidden` finds it for scipy's segments, and ``ends``: the
-    events' values at the last two points of the segment as it ends there."""
+    :meth:`hybridrill.simulate._Run.hidden` finds it for scipy's segments, ``ends``: the
+    events' values at the last two points of the segment as it ends there, and ``located``:
+    the event it stopped at, if any."""
 
     t: np.ndarray
     y: np.ndarray
@@ -117,6 +118,7 @@ class CompiledSegment:
     nfev: int
     hidden: tuple[float, int] | None
     ends: tuple[np.ndarray, np.ndarray]
+    located: list[int]
 
 
 class Kernel:
@@ -189,6 +191,7 @@ class Kernel:
             nfev=int(nfev),
             hidden=None if hidden_k < 0 else (float(hidden_t), int(hidden_k)),
             ends=ends,
+            located=[located] if located >= 0 else [],
         )
 
     def _call(self, cm, t0, x0, t_bound, p, sigma, events, rtol, atol, max_step, method):
@@ -206,11 +209,9 @@ class Kernel:
             float(max_step),
             METHODS[method],
             np.array(
-                [[e.raw, e.shift, e.direction, e.width, e.shown, e.delta] for e in events],
+                [(e.raw, e.shift, e.direction, e.width, e.shown, e.delta) for e in events],
                 dtype=float,
-            ).T.copy()
-            if events
-            else np.empty((6, 0)),
+            ).reshape(len(events), 6),
         )
 
 

@@ -480,8 +480,8 @@ def segment(
         As for ``solve_ivp``.
     method : int
         0 RK45, 1 DOP853.
-    events : numpy.ndarray, shape (6, n_events)
-        The events, one per column: raw index, shift, direction, band, shown (see the module
+    events : numpy.ndarray, shape (n_events, 6)
+        The events, one per row: raw index, shift, direction, band, shown (see the module
         docstring) and zero tolerance.
 
     Returns
@@ -503,9 +503,10 @@ def segment(
         crossing, if there is one), for the simultaneity test.
     """
     model = (flow, event_values, event_rates)
-    raw_index = events[0].astype(np.int64)
-    shift, band, shown, delta = events[1], events[3], events[4], events[5]
-    direction = events[2].astype(np.int64)
+    raw_index = events[:, 0].astype(np.int64)
+    shift, band = events[:, 1].copy(), events[:, 3].copy()
+    shown, delta = events[:, 4].copy(), events[:, 5].copy()
+    direction = events[:, 2].astype(np.int64)
     n = y0.size
     ne = raw_index.size
     tab = _tableau(method)

@@ -172,7 +172,7 @@ class GuardProbe:
         self.deltas = [tolerance(guard_tol, size) for size in sizes]
 
 
-@dataclass
+@dataclass(slots=True)
 class SegmentEvent:
     """One terminal event of a segment and what its crossing means.
 

@@ -1,0 +1,98 @@
+"""Benchmark: this version of hybridrill against an earlier one, on the same machine.
+
+The earlier version is checked out from git into a temporary worktree; both run the same
+snippet (100 s of ``examples/navarro2004.toml`` from rest at ``Omega = 16`` on the scipy
+backend, and the run's drillstring metrics) in child processes that alternate, old and new,
+so that the machine's noise falls on both alike. Prints the median times and their ratio.
+
+    python benchmarks/bench_versions.py [--against REV] [--rounds 5] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+SNIPPET = """
+import json, statistics, sys, time
+from hybridrill import load_model
+from hybridrill.analysis import model_metrics
+model = load_model(sys.argv[1])
+model.simulate()  # compile
+simulate, metrics = [], []
+for _ in range(int(sys.argv[2])):
+    start = time.perf_counter()
+    result = model.simulate()
+    simulate.append(time.perf_counter() - start)
+    start = time.perf_counter()
+    model_metrics(model, result)
+    metrics.append(time.perf_counter() - start)
+print(json.dumps({"simulate": simulate, "metrics": metrics, "events": result.counters.n_events}))
+"""
+
+
+def run(source: pathlib.Path, repeats: int) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(source)}
+    out = subprocess.run(
+        [sys.executable, "-c", SNIPPET, str(ROOT / "examples" / "navarro2004.toml"), str(repeats)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=source,
+    )
+    return json.loads(out.stdout)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--against", default="HEAD~1", help="the earlier git revision")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as folder:
+        old = pathlib.Path(folder) / "old"
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(old), args.against],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+        )
+        try:
+            times = {"old": {"simulate": [], "metrics": []}, "new": {"simulate": [], "metrics": []}}
+            events = {}
+            for _ in range(args.rounds):
+                for name, source in (("old", old), ("new", ROOT)):
+                    out = run(source, args.repeats)
+                    events[name] = out["events"]
+                    for key in ("simulate", "metrics"):
+                        times[name][key] += out[key]
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT)
+    revision = subprocess.run(
+        ["git", "rev-parse", "--short", args.against], cwd=ROOT, capture_output=True, text=True
+    ).stdout.strip()
+    print(
+        f"100 s of navarro2004.toml at Omega = 16 (scipy backend), {args.rounds} alternating "
+        f"rounds of {args.repeats}; old = {args.against} ({revision}), new = the working tree"
+    )
+    for key in ("simulate", "metrics"):
+        old_median = statistics.median(times["old"][key])
+        new_median = statistics.median(times["new"][key])
+        print(
+            f"{key:<9} old {old_median * 1e3:8.2f} ms  new {new_median * 1e3:8.2f} ms  "
+            f"new/old {new_median / old_median:.3f}"
+        )
+    print(f"events: old {events['old']}, new {events['new']}")
+
+
+if __name__ == "__main__":
+    main()
