@@ -212,3 +212,29 @@ def test_sweep_on_the_compiled_backend_classifies_as_scipy(tmp_path):
         classes[backend] = {(r["Omega"], r["Wob0"]): r["classification"] for r in rows}
     assert classes["compiled"] == classes["scipy"]
     assert set(classes["scipy"].values()) == {"stick_slip", "steady_slip"}
+
+
+def test_every_case_of_the_paper_takes_the_same_edges_on_both_backends():
+    """The paper's ten cases (both model files): the same classification and the same edges,
+    at times as close to an rtol 1e-12 reference as the scipy backend's. (Surface restarts may
+    differ: where the bit breaks away its acceleration starts at ~0, and a rounding-level
+    difference of the entry state can flip the initial branch of ``|omega_b|``, undone by a
+    restart at once; in case 4.1 the two backends' event times then lie on either side of the
+    reference, 1.6e-6 and 1.8e-6 s from it.)"""
+    from hybridrill.analysis import model_metrics
+    from hybridrill.paper import CASES, load_paper_model
+
+    models = {}
+    for case in CASES:
+        model = models.setdefault(case.model, load_paper_model(case.model))
+        parameters = dict(case.parameters)
+        reference = model.simulate(parameters=parameters, rtol=1e-12, atol=1e-14, backend="scipy")
+        errors, kinds = {}, {}
+        for backend in ("scipy", "compiled"):
+            run = model.simulate(parameters=parameters, backend=backend)
+            kinds[backend] = model_metrics(model, run)["classification"]
+            mine, theirs = _events(run), _events(reference)
+            assert [e for _, e in mine] == [e for _, e in theirs], (case.name, backend)
+            errors[backend] = max((abs(a - b) for (a, _), (b, _) in zip(mine, theirs)), default=0)
+        assert kinds["compiled"] == kinds["scipy"], case.name
+        assert errors["compiled"] <= 2 * errors["scipy"] + 1e-7, (case.name, errors)
