@@ -32,16 +32,15 @@ import numpy as np
 
 from ..compile import CompiledAutomaton, CompiledMode
 from ..guards.events import SegmentEvent
+from ..options import COMPILED_METHODS
 from .dense import SegmentDense
 from .source import kernel_source
 
 __all__ = ["METHODS", "MAX_MODES", "Kernel", "CompiledSegment", "kernel"]
 
-METHODS = {"RK45": 0, "DOP853": 1}
-"""The integration methods of the compiled backend and their codes in the kernels."""
-
-_NONE = np.empty(0)
-_NONE.flags.writeable = False  # shared by the events that did not occur
+METHODS = {name: code for code, name in enumerate(COMPILED_METHODS)}
+"""The integration methods of the compiled backend and their codes in the kernels (0 RK45,
+1 DOP853: the order of :data:`hybridrill.options.COMPILED_METHODS`)."""
 
 MAX_MODES = 256
 """Most modes in one kernel; a run that reaches others integrates them with scipy."""
@@ -112,7 +111,6 @@ class CompiledSegment:
     t: np.ndarray
     y: np.ndarray
     sol: SegmentDense
-    t_events: list[np.ndarray]
     status: int
     message: str
     nfev: int
@@ -178,14 +176,10 @@ class Kernel:
         """Integrate a segment of ``cm`` (see :func:`hybridrill.compiled.integrator.segment`)."""
         out = self._call(cm, t0, x0, t_bound, p, sigma, events, rtol, atol, max_step, method)
         status, located, nfev, ts, ys, t_old, h, y_old, coef, hidden_t, hidden_k, ends = out
-        t_events = [_NONE] * len(events)
-        if located >= 0:
-            t_events[located] = ts[-1:]
         return CompiledSegment(
             t=ts,
             y=ys.T,
             sol=SegmentDense(ts, t_old, h, y_old, coef, method),
-            t_events=t_events,
             status=int(status),
             message=_MESSAGES[int(status)],
             nfev=int(nfev),
