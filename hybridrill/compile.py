@@ -230,9 +230,10 @@ class CompiledMode:
 
     def _jump_sizes(self) -> Numeric | None:
         """``jumps(p) -> list``: for each surface whose jump does not depend on time, the
-        states or other branches, the size of that jump: the sum of ``|e(s_i = +1) - e(s_i =
-        -1)|`` and ``|e(s_i = 0) - e(s_i = -1)|`` over the flow, the guards and the other
-        surfaces ``e``; ``-1`` for the others (never inert)."""
+        states or other branches, the size of that jump: the sum, over the flow, the guards and
+        the other surfaces ``e``, of ``|de/ds_i|`` where ``e`` is affine in the branch, else of
+        ``|e(s_i = +1) - e(s_i = -1)|`` and ``|e(s_i = 0) - e(s_i = -1)|``; ``-1`` for the
+        others (never inert)."""
         exprs = [*self._flow_frozen, *self._guards_frozen]
         varying = {TIME, *self._x, *self._s}
         sizes = []
@@ -241,6 +242,10 @@ class CompiledMode:
             terms = []
             for e in [*exprs, *others]:
                 if not e.has(branch):
+                    continue
+                slope = sp.diff(e, branch)
+                if e.is_polynomial(branch) and not slope.has(branch):  # affine in the branch
+                    terms.append(slope)  # (the jump is twice the slope)
                     continue
                 low = e.subs(branch, -1)
                 terms += [sp.expand(e.subs(branch, 1) - low), sp.expand(e.subs(branch, 0) - low)]
