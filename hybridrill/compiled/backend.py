@@ -4,8 +4,9 @@ The discrete semantics (entry, cascades, resets, simultaneity, hidden crossings)
 :mod:`hybridrill.simulate`, shared by both backends; what the compiled backend replaces is
 :func:`scipy.integrate.solve_ivp` for one segment, by :func:`segment` of
 :mod:`hybridrill.compiled.integrator` running on kernels generated from the automaton
-(:mod:`hybridrill.compiled.source`). It also returns the events' values and rates at every
-step, so that the hidden-crossing check needs no Python calls per step.
+(:mod:`hybridrill.compiled.source`). The kernel also runs the hidden-crossing check on the
+segment's steps and returns the events' values where the segment ends (for the simultaneity
+test), so that no Python function is called per step.
 
 One :class:`Kernel` is built per compiled automaton, for the modes reachable from its initial
 mode (at most :data:`MAX_MODES`). The generated module is written to a cache directory
