@@ -341,10 +341,6 @@ class Sweep:
             os.fsync(handle.fileno())
         return len(todo), total
 
-    def _arguments(self, point: tuple[float, ...]) -> tuple:
-        parameters = {**self.fixed, **dict(zip((g.name for g in self.grids), point))}
-        return (self.model_path, parameters, self.t_end, self.window, dict(self.settings))
-
     def _batch(self, points: Sequence[tuple[float, ...]]) -> tuple:
         """The arguments of :func:`run_points` for a batch of points."""
         names = [g.name for g in self.grids]
@@ -362,7 +358,7 @@ class Sweep:
             yield from self._dask(todo, scheduler)
         elif jobs <= 1:
             for point in todo:
-                yield point, run_point(*self._arguments(point))
+                yield point, run_points(*self._batch([point]))[0]
         else:
             with ProcessPoolExecutor(max_workers=jobs) as pool:
                 futures = {

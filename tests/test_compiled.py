@@ -145,7 +145,7 @@ def test_flow_that_cannot_be_evaluated_stops_with_the_run_so_far():
 
 
 def test_kernels_are_cached_on_disk(tmp_path):
-    """A second process loads the numba kernels of the same model from the cache."""
+    """A second process loads the model's numba callbacks from the cache, not compiles them."""
     import json
     import os
     import subprocess
@@ -153,20 +153,25 @@ def test_kernels_are_cached_on_disk(tmp_path):
 
     script = (
         "import json; from hybridrill import load_model;"
+        "from hybridrill.compile import compile_automaton;"
+        "from hybridrill.compiled import kernel;"
         f"m = load_model({str(EXAMPLES / 'spring_bit.toml')!r});"
-        "r = m.simulate(backend='compiled', t_end=5.0);"
-        "print(json.dumps(r.timing))"
+        "m.simulate(backend='compiled', t_end=5.0);"
+        "k = kernel(compile_automaton(m.automaton), m.automaton.initial_mode);"
+        "print(json.dumps([k.module.flow.cache_hits, k.module.event_values.cache_hits]))"
     )
     env = {**os.environ, "HYBRIDRILL_CACHE": str(tmp_path)}
-    runs = [
-        json.loads(subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
-                                  text=True, check=True).stdout)
+    hits = [
+        json.loads(
+            subprocess.run(
+                [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
+            ).stdout
+        )
         for _ in range(2)
-    ]  # fmt: skip
+    ]
+    assert hits == [[0, 0], [1, 1]]  # compiled by the first process, loaded by the second
     kernels = tmp_path / "kernels"
     assert len(list(kernels.glob("hybridrill_kernel_*.py"))) == 1
-    assert list((kernels / "__pycache__").glob("hybridrill_kernel_*.nbi"))  # numba's index
-    assert runs[1]["compile_s"] < runs[0]["compile_s"]
 
 
 def test_command_line_and_model_file_choose_the_backend(tmp_path, capsys):

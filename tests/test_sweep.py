@@ -131,41 +131,13 @@ def test_local_processes_and_dask_give_the_same_rows(tmp_path):
 
 def test_sweep_command_with_plot(tmp_path, capsys):
     out, png = tmp_path / "r.csv", tmp_path / "map.png"
-    code = main(
-        [
-            "sweep",
-            NAVARRO,
-            "--grid",
-            "Omega=10:20:3",
-            "--grid",
-            "Wob0=0.5:1.5:3",
-            "--t-end",
-            "60",
-            "--jobs",
-            "2",
-            "--out",
-            str(out),
-            "--plot",
-            str(png),
-        ]
-    )
+    sweep = ["sweep", NAVARRO, "--grid", "Omega=10:20:3", "--grid", "Wob0=0.5:1.5:3"]
+    sweep += ["--t-end", "60", "--out", str(out)]
+    code = main([*sweep, "--jobs", "2", "--plot", str(png)])
     assert code == 0
     assert "9 points (9 run now, 0 already there)" in capsys.readouterr().out
     assert png.read_bytes()[:4] == b"\x89PNG"
-    code = main(
-        [
-            "sweep",
-            NAVARRO,
-            "--grid",
-            "Omega=10:20:3",
-            "--grid",
-            "Wob0=0.5:1.5:3",
-            "--t-end",
-            "60",
-            "--out",
-            str(out),
-        ]
-    )
+    code = main(sweep)
     assert code == 0 and "(0 run now, 9 already there)" in capsys.readouterr().out
     header = next(csv.reader(open(out)))
     assert header[:4] == ["Omega", "Wob0", "status", "classification"]
