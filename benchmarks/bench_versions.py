@@ -1,11 +1,13 @@
 """Benchmark: this version of hybridrill against an earlier one, on the same machine.
 
 The earlier version is checked out from git into a temporary worktree; both run the same
-snippet (100 s of ``examples/navarro2004.toml`` from rest at ``Omega = 16`` on the scipy
-backend, and the run's drillstring metrics) in child processes that alternate, old and new,
-so that the machine's noise falls on both alike. Prints the median times and their ratio.
+snippet (100 s of ``examples/navarro2004.toml`` from rest at ``Omega = 16`` on one backend,
+the scipy one by default, and the run's drillstring metrics) in child processes that
+alternate, old and new, so that the machine's noise falls on both alike. Prints the median
+times and their ratio.
 
     python benchmarks/bench_versions.py [--against REV] [--rounds 5] [--repeats 5]
+                                        [--backend scipy|compiled]
 """
 
 from __future__ import annotations
@@ -39,8 +41,8 @@ print(json.dumps({"simulate": simulate, "metrics": metrics, "events": result.cou
 """
 
 
-def run(source: pathlib.Path, repeats: int) -> dict:
-    env = {**os.environ, "PYTHONPATH": str(source)}
+def run(source: pathlib.Path, repeats: int, backend: str) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(source), "HYBRIDRILL_BACKEND": backend}
     out = subprocess.run(
         [sys.executable, "-c", SNIPPET, str(ROOT / "examples" / "navarro2004.toml"), str(repeats)],
         env=env,
@@ -57,6 +59,7 @@ def main() -> None:
     parser.add_argument("--against", default="HEAD~1", help="the earlier git revision")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--backend", default="scipy", choices=["scipy", "compiled"])
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         old = pathlib.Path(folder) / "old"
@@ -71,7 +74,7 @@ def main() -> None:
             events = {}
             for _ in range(args.rounds):
                 for name, source in (("old", old), ("new", ROOT)):
-                    out = run(source, args.repeats)
+                    out = run(source, args.repeats, args.backend)
                     events[name] = out["events"]
                     for key in ("simulate", "metrics"):
                         times[name][key] += out[key]
@@ -81,8 +84,9 @@ def main() -> None:
         ["git", "rev-parse", "--short", args.against], cwd=ROOT, capture_output=True, text=True
     ).stdout.strip()
     print(
-        f"100 s of navarro2004.toml at Omega = 16 (scipy backend), {args.rounds} alternating "
-        f"rounds of {args.repeats}; old = {args.against} ({revision}), new = the working tree"
+        f"100 s of navarro2004.toml at Omega = 16 ({args.backend} backend), {args.rounds} "
+        f"alternating rounds of {args.repeats}; old = {args.against} ({revision}), new = the "
+        "working tree"
     )
     for key in ("simulate", "metrics"):
         old_median = statistics.median(times["old"][key])

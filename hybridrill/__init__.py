@@ -29,7 +29,7 @@ from .model import Model
 from .ports import PORT_KINDS, Port, Subsystem
 from .result import Counters, Result, Trajectory
 from .signals import signals
-from .simulate import SimulationOptions, simulate
+from .simulate import SimulationOptions, simulate, simulate_many
 from .symbolic import t
 from .trace import ModeTrace, Segment
 
@@ -66,6 +66,7 @@ __all__ = [
     "signals",
     "SimulationOptions",
     "simulate",
+    "simulate_many",
     "t",
     "ModeTrace",
     "Segment",

@@ -131,6 +131,11 @@ class CompiledMode:
     dynamic : list of bool
         Whether each surface depends on time or the state (a surface of parameters only is
         constant during a run and needs no event).
+    size_exprs, reset_exprs, jump_exprs, relaxed_invariant
+        The expressions behind :attr:`guard_sizes` and :attr:`surface_magnitudes` (in that
+        order), the guards' resets (``None`` for an empty one), :meth:`inert` (or ``None``)
+        and the invariant (with its tolerance symbol, or ``None``): for the compiled backend's
+        kernels (:mod:`hybridrill.compiled.source`).
     """
 
     def __init__(
@@ -164,7 +169,11 @@ class CompiledMode:
             bool(s.expr.free_symbols & varying) and i not in self.sliding
             for i, s in enumerate(self.surfaces)
         ]
-        self._jumps = self._jump_sizes()
+        self.jump_exprs = self._jump_exprs()
+        self._jumps = None
+        if self.jump_exprs is not None:
+            self._jumps = generate([Argument("p", self._p)], self.jump_exprs, "jumps")
+        self.reset_exprs: list[tuple[sp.Expr, ...] | None] = []
         self._inert: dict[tuple, frozenset[int]] = {}
         self.guards: list[CompiledGuard] = [
             CompiledGuard(
@@ -180,19 +189,25 @@ class CompiledMode:
         self._outputs = [mode.outputs[o] for o in automaton.output_names]
         self.outputs: Numeric = self._kernel(self._outputs, "outputs", branches=False)
         self._outputs_array: Numeric | None = None
-        # the scale of each guard's zero tolerance (of the guard as written)
+        # the scale of each guard's zero tolerance (of the guard as written), then the surfaces'
+        self.size_exprs = (
+            *(magnitude(e.guard) for e in edges),
+            *(magnitude(s.expr) for s in self.surfaces),
+        )
         self.guard_sizes: Numeric = self._kernel(
-            [magnitude(e.guard) for e in edges], "guard_sizes", branches=False
+            self.size_exprs[: len(edges)], "guard_sizes", branches=False
         )
         self.surface_magnitudes: Numeric = self._kernel(
-            [magnitude(s.expr) for s in self.surfaces], "surface_magnitudes"
+            self.size_exprs[len(edges) :], "surface_magnitudes"
         )
         self.invariant: Numeric | None = None
+        self.relaxed_invariant: tuple[sp.Basic, sp.Symbol] | None = None
         self.invariant_text = ""
         if mode.invariant is not None:
             tol = sp.Symbol("tol")
             arguments = [*self._arguments(branches=False), Argument("tol", tol)]
-            self.invariant = generate(arguments, _relax(mode.invariant, tol), "invariant")
+            self.relaxed_invariant = (_relax(mode.invariant, tol), tol)
+            self.invariant = generate(arguments, self.relaxed_invariant[0], "invariant")
             self.invariant_text = sp.sstr(mode.invariant)
         self._lie: dict[tuple[str, int, int], Numeric] = {}
 
@@ -228,12 +243,12 @@ class CompiledMode:
         for i, sigma in zip(order, branches):
             self.slide_values[i] = self._kernel(equivalent[sigma], f"slide{i}")
 
-    def _jump_sizes(self) -> Numeric | None:
-        """``jumps(p) -> list``: for each surface whose jump does not depend on time, the
-        states or other branches, the size of that jump: the sum, over the flow, the guards and
-        the other surfaces ``e``, of ``|de/ds_i|`` where ``e`` is affine in the branch, else of
-        ``|e(s_i = +1) - e(s_i = -1)|`` and ``|e(s_i = 0) - e(s_i = -1)|``; ``-1`` for the
-        others (never inert)."""
+    def _jump_exprs(self) -> list[sp.Expr] | None:
+        """For each surface whose jump does not depend on time, the states or other branches,
+        the size of that jump (compiled as ``jumps(p) -> list``): the sum, over the flow, the
+        guards and the other surfaces ``e``, of ``|de/ds_i|`` where ``e`` is affine in the
+        branch, else of ``|e(s_i = +1) - e(s_i = -1)|`` and ``|e(s_i = 0) - e(s_i = -1)|``;
+        ``-1`` for the others (never inert)."""
         exprs = [*self._flow_frozen, *self._guards_frozen]
         varying = {TIME, *self._x, *self._s}
         sizes = []
@@ -255,7 +270,7 @@ class CompiledMode:
                 sizes.append(sp.Add(*(sp.Abs(term) for term in terms)))
         if not sizes or all(size == -1 for size in sizes):
             return None
-        return generate([Argument("p", self._p)], sizes, "jumps")
+        return sizes
 
     def inert(self, p: tuple) -> frozenset[int]:
         """The surfaces that are no discontinuity for parameter values ``p``: the flow, the
@@ -318,8 +333,10 @@ class CompiledMode:
 
     def _reset(self, automaton: Automaton, edge: Edge) -> Numeric | None:
         if not edge.reset:
+            self.reset_exprs.append(None)
             return None
-        new = [edge.reset.get(s, automaton.symbols[s]) for s in automaton.states]
+        new = tuple(edge.reset.get(s, automaton.symbols[s]) for s in automaton.states)
+        self.reset_exprs.append(new)
         return self._kernel(new, "reset", branches=False)
 
     def lie_derivative(self, kind: str, index: int, order: int = 1) -> Numeric:

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from .automaton import Automaton
 from .errors import ModelError
 from .graph import PortGraph
 from .result import Result
-from .simulate import SimulationOptions, simulate
+from .simulate import SimulationOptions, simulate, simulate_many
 
 __all__ = ["Model"]
 
@@ -89,6 +89,43 @@ class Model:
         **settings
             Simulation settings overriding the file's (``rtol=1e-10``).
         """
+        return simulate(
+            self.automaton,
+            self._t_end(t_end),
+            t_start=self.t_start,
+            parameters=parameters,
+            options=self.options(**settings),
+            observe=observe,
+        )
+
+    def simulate_many(
+        self,
+        parameter_sets: Sequence[Mapping[str, float]],
+        *,
+        t_end: float | None = None,
+        **settings: object,
+    ) -> list[Result]:
+        """Simulate the model for many parameter points; see :func:`hybridrill.simulate_many`
+        (on the compiled backend, one compiled call runs the event loops of all of them).
+
+        Parameters
+        ----------
+        parameter_sets : sequence of mapping
+            Parameter values overriding the file's, one mapping per point.
+        t_end : float, optional
+            End time overriding ``[simulation] t_end``.
+        **settings
+            Simulation settings overriding the file's.
+        """
+        return simulate_many(
+            self.automaton,
+            self._t_end(t_end),
+            parameter_sets,
+            t_start=self.t_start,
+            options=self.options(**settings),
+        )
+
+    def _t_end(self, t_end: float | None) -> float:
         t_end = self.t_end if t_end is None else t_end
         if t_end is None:
             raise ModelError(
@@ -96,11 +133,4 @@ class Model:
                 ("simulation", "t_end"),
                 self.source,
             )
-        return simulate(
-            self.automaton,
-            t_end,
-            t_start=self.t_start,
-            parameters=parameters,
-            options=self.options(**settings),
-            observe=observe,
-        )
+        return t_end

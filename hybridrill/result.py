@@ -83,12 +83,20 @@ class Trajectory:
             raise ValueError(
                 f"time outside the trajectory's span [{self.t_start:g}, {self.t_end:g}]"
             )
-        which = np.clip(np.searchsorted(self._starts, flat, side="right") - 1, 0, None)
         out = np.empty((len(self.states), flat.size))
-        for index in np.unique(which):
-            mask = which == index
-            out[:, mask] = self.pieces[index].sol(flat[mask])
+        for index, where in self.locate(flat):
+            out[:, where] = self.pieces[index].sol(flat[where])
         return out[:, 0] if times.ndim == 0 else out
+
+    def locate(self, times: np.ndarray) -> list[tuple[int, slice | np.ndarray]]:
+        """Which piece holds each of ``times`` (the later one at an event time): a list of
+        ``(piece index, where)``, ``where`` the positions in ``times`` (a slice when ``times``
+        are sorted, as samples usually are)."""
+        if len(times) > 1 and not np.all(times[1:] >= times[:-1]):
+            which = np.clip(np.searchsorted(self._starts, times, side="right") - 1, 0, None)
+            return [(int(k), np.flatnonzero(which == k)) for k in np.unique(which)]
+        bounds = [0, *np.searchsorted(times, self._starts[1:], side="left").tolist(), len(times)]
+        return [(k, slice(a, b)) for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])) if b > a]
 
     @cached_property
     def t(self) -> np.ndarray:

@@ -61,12 +61,11 @@ def signals(
     times = np.asarray(times, dtype=float)
     states = result.trajectory(times) if times.size else np.empty((len(result.states), 0))
     states = states.reshape(len(result.states), -1)
-    pieces = result.trajectory.pieces
-    starts = np.array([piece.t_start for piece in pieces])
-    which = np.clip(np.searchsorted(starts, times, side="right") - 1, 0, None)
+    trajectory = result.trajectory
+    positions = np.arange(times.size)
     groups: dict = {}
-    for piece in np.unique(which) if pieces else ():
-        groups.setdefault(pieces[piece].mode, []).append(np.flatnonzero(which == piece))
+    for piece, where in trajectory.locate(times) if trajectory.pieces else ():
+        groups.setdefault(trajectory.pieces[piece].mode, []).append(positions[where])
     groups = {mode: np.concatenate(parts) for mode, parts in groups.items()}
     return _evaluate(result.automaton, result.parameters, names, times, states, groups, aliases)
 

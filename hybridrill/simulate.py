@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Hashable, Mapping
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +38,7 @@ from .guards.events import (
     GuardProbe,
     SegmentEvent,
     crossed,
+    event_name,
     fires_at_entry,
     initial_branches,
     segment_events,
@@ -48,7 +49,7 @@ from .options import METHODS, SimulationOptions, with_settings
 from .result import Counters, Piece, Result, Trajectory
 from .trace import ModeTrace, Segment, mode_text
 
-__all__ = ["SimulationOptions", "simulate", "METHODS"]
+__all__ = ["SimulationOptions", "simulate", "simulate_many", "METHODS"]
 
 
 def simulate(
@@ -116,6 +117,73 @@ def simulate(
     run = _Run(automaton, t_start, t_end, parameters, initial_state, initial_mode, options)
     run.observe = observe
     return run.execute()
+
+
+def simulate_many(
+    automaton: Automaton,
+    t_end: float,
+    parameter_sets: Sequence[Mapping[str, float]],
+    *,
+    t_start: float = 0.0,
+    initial_state: Mapping[str, float] | None = None,
+    initial_mode: Hashable | None = None,
+    options: SimulationOptions | None = None,
+    **settings: object,
+) -> list[Result]:
+    """Simulate one automaton for many parameter points.
+
+    On the compiled backend the event loops of all points run in one compiled call
+    (:meth:`hybridrill.compiled.Kernel.run_many`); a point whose loop hands back to Python
+    (see :mod:`hybridrill.compiled.loop`) goes on in Python as in :func:`simulate`. On the
+    scipy backend this is :func:`simulate` for each point. Either way each result is the one
+    :func:`simulate` gives for that point.
+
+    Parameters
+    ----------
+    automaton : Automaton
+    t_end : float
+    parameter_sets : sequence of mapping
+        One mapping of parameter values (overriding the defaults) per point.
+    t_start, initial_state, initial_mode, options, **settings
+        As for :func:`simulate`, the same for every point.
+
+    Returns
+    -------
+    list of Result
+        One per point, in order. A run that stops early is not raised: its partial result is
+        returned, with its ``status`` (``"zeno"``, ``"chattering"``, ``"failed"``) and
+        ``message``. ``timing["simulate_s"]`` shares the batch call's time equally.
+
+    Raises
+    ------
+    ModelError
+        For a bad value in any point, before any run.
+    """
+    options = with_settings(options, settings)
+    t_start, t_end = _span(t_start, t_end)
+    runs = [
+        _Run(automaton, t_start, t_end, p, initial_state, initial_mode, options)
+        for p in parameter_sets
+    ]
+    firsts: list = [None] * len(runs)
+    built = time.perf_counter()
+    kernel = runs[0].table(runs[0].mode0) if runs else None  # compiled in the first run's time
+    start = time.perf_counter()
+    if kernel is not None and kernel.loops:
+        X = np.array([r.x0 for r in runs])
+        P = np.array([r.p_array for r in runs])
+        firsts = kernel.run_many(runs[0].mode0, t_start, X, P, t_end, options)
+    share = (time.perf_counter() - start) / max(len(runs), 1)
+    results = []
+    for i, run in enumerate(runs):
+        if i:
+            run._compile_before = run.compiled.compile_seconds
+        run._wall = time.perf_counter() - share - (start - built if i == 0 else 0.0)
+        try:
+            results.append(run.execute(firsts[i]))
+        except SimulationStopped as stop:
+            results.append(stop.result)
+    return results
 
 
 def _span(t_start: object, t_end: object) -> tuple[float, float]:
@@ -420,7 +488,7 @@ class _Run:
             except (ArithmeticError, ValueError) as exc:
                 sol = self.guarded(solve, cm, sigma, failures, exc, t0, x0, mode)
         if sol.status == -1:
-            self.keep(sol.t, sol.y, sol, mode, sol.nfev)
+            self.keep(sol.t, sol.y, sol.sol, mode, sol.nfev)
             t, x = float(sol.t[-1]), sol.y[:, -1]
             reason = sol.message
             if failures:
@@ -439,16 +507,21 @@ class _Run:
             )
         return self.outcome(sol, events, mode), events
 
-    def kernel(self, cm: CompiledMode, mode):
-        """The compiled kernel for a segment of ``cm``, or ``None`` for scipy."""
+    def table(self, mode):
+        """The compiled backend's kernel whose table holds ``mode`` (``None`` on scipy's)."""
         if self.options.backend != "compiled":
             return None
         found = self._kernel
-        if found is None or cm.key not in found.index:
+        if found is None or mode not in found.index:
             from .compiled import kernel  # numba is optional
 
             found = self._kernel = kernel(self.compiled, mode)
-        return found if found.supports(cm) else None
+        return found if mode in found.index else None
+
+    def kernel(self, cm: CompiledMode, mode):
+        """The compiled kernel for a segment of ``cm``, or ``None`` for scipy."""
+        found = self.table(mode)
+        return found if found is not None and found.supports(cm) else None
 
     def outcome(self, sol, events: list[SegmentEvent], mode) -> _Outcome:
         """Keep the segment, up to a crossing hidden inside a step if there is one."""
@@ -463,7 +536,7 @@ class _Run:
             t = np.append(t[:keep], t_cross)
             y = np.column_stack([y[:, :keep], sol.sol(t_cross)])
             located = [k]
-        self.keep(t, y, sol, mode, sol.nfev)
+        self.keep(t, y, sol.sol, mode, sol.nfev)
         last = len(t) - 1
         before = max(last - 1, 0)
         return _Outcome(
@@ -533,13 +606,13 @@ class _Run:
                 mode,
             ) from None
 
-    def keep(self, t: np.ndarray, y: np.ndarray, sol, mode, nfev: int) -> None:
-        """Count a segment's work and keep its steps (and dense output if wanted)."""
+    def keep(self, t: np.ndarray, y: np.ndarray, dense, mode, nfev: int) -> None:
+        """Count a segment's work and keep its steps (and ``dense`` output if wanted)."""
         self.counters.n_segments += 1
         self.counters.n_rhs += int(nfev)
         self.counters.n_steps += max(len(t) - 1, 0)
         if len(t) > 1:
-            piece = Piece(mode, t, y, sol.sol)
+            piece = Piece(mode, t, y, dense)
             if self.observe is not None:
                 self.observe(piece)
             self.pieces.append(piece if self.options.dense else Piece(mode, t, y, None))
@@ -561,11 +634,13 @@ class _Run:
         return happened
 
     # -- the loop ------------------------------------------------------------------------------
-    def execute(self) -> Result:
+    def execute(self, first=None) -> Result:
+        """Run to the end; ``first``: the record of the compiled event loop from the start, if
+        it ran already (:func:`simulate_many`)."""
         t, x, mode = self.t_start, self.x0, self.mode0
         self.open_segment(mode, t, x)
         try:
-            return self.loop(t, x, mode)
+            return self.loop(t, x, mode, first)
         except ModelError:
             raise
         except (ArithmeticError, ValueError) as exc:  # a reset, guard or invariant raised
@@ -579,37 +654,105 @@ class _Run:
                 mode,
             ) from None
 
-    def loop(self, t: float, x: np.ndarray, mode) -> Result:
+    def loop(self, t: float, x: np.ndarray, mode, first=None) -> Result:
+        """Events until the end: on the compiled backend in its event loop, which hands back
+        to :meth:`step` for one event whenever it meets something unusual."""
+        skip, forced = frozenset(), None
+        while True:
+            if first is not None:  # the loop ran already, in a batch
+                record, first = self.absorb(first), None
+            else:
+                record = self.fast(mode, t, x, skip, forced)
+            if record is not None:
+                mode, t, x, skip, forced = record
+                if record.finished:
+                    return self.result("completed", "", t, x, mode)
+            pending = self.step(mode, t, x, skip, forced)
+            mode, t, x, skip, forced = pending[1:]
+            if pending[0]:
+                return self.result("completed", "", t, x, mode)
+
+    def step(self, mode, t: float, x: np.ndarray, skip, forced):
+        """One event in Python: enter ``mode`` at ``(t, x)`` (see :meth:`enter`), integrate
+        the next segment and take what ends it.
+
+        Returns
+        -------
+        tuple
+            ``(finished, mode, t, x, skip, forced)``: where the run ended, or the next mode to
+            enter and how.
+        """
         self._where = (t, x, mode)
-        mode, x, cm, sigma, probe = self.enter(mode, t, x)
-        while t < self.t_end:
-            self._where = (t, x, mode)
+        mode, x, cm, sigma, probe = self.enter(mode, t, x, skip, forced)
+        skip, forced = frozenset(), None
+        finished = not t < self.t_end
+        if not finished:
             outcome, events = self.integrate(cm, mode, t, x, sigma, probe)
             t, x = outcome.t, outcome.x
             self._where = (t, x, mode)
-            if outcome.finished:
-                break
-            happened = self.crossings(outcome, events)
-            edges = [
-                cm.guards[e.index]
-                for e in happened
-                if e.kind == "edge" and not e.band and cm.guards[e.index].enabled(t, x, self.p)
-            ]
-            self.check_invariant(cm, t, x, "left", mode)
-            skip, forced = frozenset(), None
-            if edges:
-                mode, x = self.take(_best(edges), t, x, mode)
-            else:
-                self.counters.n_crossings += sum(
-                    e.kind in ("surface", "slide") and not e.band for e in happened
-                )
-                self.count_event(t, _restart(cm, happened), mode, x)
-                skip = frozenset(e.index for e in happened if e.band and e.kind == "edge")
-                forced = {e.index: float(e.direction) for e in happened if e.kind == "slide"}
-            # a new mode, or new branches of the same one: guards may now be past their surface
-            mode, x, cm, sigma, probe = self.enter(mode, t, x, skip, forced)
-        self.check_invariant(cm, t, x, "ended in", mode)
-        return self.result("completed", "", t, x, mode)
+            finished = outcome.finished
+        if finished:
+            self.check_invariant(cm, t, x, "ended in", mode)
+            return True, mode, t, x, skip, forced
+        happened = self.crossings(outcome, events)
+        edges = [
+            cm.guards[e.index]
+            for e in happened
+            if e.kind == "edge" and not e.band and cm.guards[e.index].enabled(t, x, self.p)
+        ]
+        self.check_invariant(cm, t, x, "left", mode)
+        if edges:
+            mode, x = self.take(_best(edges), t, x, mode)
+        else:
+            self.counters.n_crossings += sum(
+                e.kind in ("surface", "slide") and not e.band for e in happened
+            )
+            self.count_event(t, _restart(cm, happened), mode, x)
+            skip = frozenset(e.index for e in happened if e.band and e.kind == "edge")
+            forced = {e.index: float(e.direction) for e in happened if e.kind == "slide"}
+        # a new mode, or new branches of the same one: guards may now be past their surface
+        return False, mode, t, x, skip, forced
+
+    def fast(self, mode, t: float, x: np.ndarray, skip, forced):
+        """Run the compiled event loop from the checkpoint ``(mode, t, x, skip, forced)``, and
+        keep what it did; ``None`` if this run has no loop for ``mode``.
+
+        Returns
+        -------
+        LoopRecord or None
+            Its ``mode, t, x, skip, forced`` (iterable in that order): where the run ended, or
+            the checkpoint to go on from in Python.
+        """
+        kernel = self.table(mode)
+        if kernel is None or not kernel.loops:
+            return None
+        recent = [when for when, _ in self.limits.recent]
+        record = kernel.run(
+            mode,
+            t,
+            x,
+            skip,
+            forced,
+            self.t_end,
+            self.p_array,
+            self.options,
+            self.counters.n_events,
+            recent,
+        )
+        return self.absorb(record)
+
+    def absorb(self, record):
+        """Keep what a call of the compiled event loop did (its ``LoopRecord``): the pieces,
+        the edges taken, the counters and the event window; returns ``record``."""
+        for piece_mode, times, states, dense, nfev in record.pieces:
+            self.keep(times, states, dense, piece_mode, nfev)
+        for when, guard, before, after in record.edges:
+            self.close_segment(when, before, guard.edge.label)
+            self.open_segment(guard.target, when, after)
+        self.counters.n_transitions += record.n_transitions
+        self.counters.n_crossings += record.n_crossings
+        self.limits.recent.extend(record.window_events(self.limits.window))
+        return record
 
 
 def _along(function, dense):
@@ -623,12 +766,8 @@ def _restart(cm: CompiledMode, happened: list[SegmentEvent]) -> str:
     for event in happened:
         if event.kind == "slide":
             names.append(f"sliding on {cm.surfaces[event.index].origin} ends")
-        elif event.band:
-            names.append("a function left its surface tangentially")
-        elif event.kind == "surface":
-            names.append(f"surface {cm.surfaces[event.index].origin}")
         else:
-            names.append(f"{cm.guards[event.index].edge.label} (condition false)")
+            names.append(event_name(cm, event.raw, event.band))
     return ", ".join(names)
 
 

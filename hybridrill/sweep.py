@@ -133,26 +133,15 @@ def run_point(
         End time, metrics window and simulation settings.
     """
     start = time.perf_counter()
-    row: dict[str, object] = {"message": ""}
     try:
         model = _model(path)
         try:
             result = model.simulate(parameters=dict(parameters), t_end=t_end, **(settings or {}))
         except SimulationStopped as stop:
             result = stop.result
-            row["message"] = stop.message
-        metrics = model_metrics(model, result, window)
-        row.update(_flatten(metrics))
-        row.update(
-            status=result.status,
-            classification=metrics.get("classification", "unfinished"),
-            t_final=result.t_final,
-            n_events=result.counters.n_events,
-        )
+        row = _row(model, result, window)
     except Exception as exc:  # noqa: BLE001 - a failed point is recorded, the sweep goes on
-        row.update(
-            status="error", classification="unfinished", message=f"{type(exc).__name__}: {exc}"
-        )
+        row = _failed(exc)
     row["wall_s"] = time.perf_counter() - start
     return row
 
@@ -164,11 +153,62 @@ def run_points(
     window: tuple[float, float] | None = None,
     settings: Mapping[str, object] | None = None,
 ) -> list[dict]:
-    """Run a batch of points in this process (:func:`run_point` for each) and return their
-    rows: the unit of work a sweep sends to a worker, so that the model is loaded and
-    compiled (with ``backend="compiled"``: its numba kernels loaded) once per process and the
-    cost of sending work is paid once per batch."""
-    return [run_point(path, point, t_end, window, settings) for point in points]
+    """Run a batch of points in this process and return their rows: the unit of work a sweep
+    sends to a worker, so that the model is loaded and compiled (with ``backend="compiled"``:
+    its numba kernels loaded) once per process and the cost of sending work is paid once per
+    batch.
+
+    On the compiled backend the runs of the batch are one call of
+    :meth:`hybridrill.Model.simulate_many` (their event loops run in one compiled call), and
+    ``wall_s`` is a point's share of it plus its metrics; on scipy's, or if a point of the
+    batch is invalid, each point is :func:`run_point`.
+    """
+    try:
+        model = _model(path)
+        batch = len(points) > 1 and model.options(**(settings or {})).backend == "compiled"
+    except Exception:  # noqa: BLE001 - recorded per point below
+        batch = False
+    if batch:
+        start = time.perf_counter()
+        try:
+            results = model.simulate_many([dict(p) for p in points], t_end=t_end, **settings)
+        except Exception:  # noqa: BLE001 - a bad point: each on its own, so only it fails
+            batch = False
+    if not batch:
+        return [run_point(path, point, t_end, window, settings) for point in points]
+    share = (time.perf_counter() - start) / len(points)
+    rows = []
+    for result in results:
+        begin = time.perf_counter()
+        try:
+            row = _row(model, result, window)
+        except Exception as exc:  # noqa: BLE001 - as in run_point
+            row = _failed(exc)
+        row["wall_s"] = share + time.perf_counter() - begin
+        rows.append(row)
+    return rows
+
+
+def _row(model, result, window) -> dict:
+    """The row of a finished (or stopped) run."""
+    metrics = model_metrics(model, result, window)
+    row: dict[str, object] = {"message": result.message}
+    row.update(_flatten(metrics))
+    row.update(
+        status=result.status,
+        classification=metrics.get("classification", "unfinished"),
+        t_final=result.t_final,
+        n_events=result.counters.n_events,
+    )
+    return row
+
+
+def _failed(exc: Exception) -> dict:
+    return {
+        "status": "error",
+        "classification": "unfinished",
+        "message": f"{type(exc).__name__}: {exc}",
+    }
 
 
 def _flatten(metrics: Mapping) -> dict:

@@ -6,6 +6,7 @@ tests. Skipped without numba (``pip install "hybridrill[fast]"``).
 """
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -13,12 +14,25 @@ import pytest
 pytest.importorskip("numba")
 
 from conftest import EXAMPLES  # noqa: E402
+from hypothesis import given  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
 from test_closed_forms import *  # noqa: E402,F403 - run again on the compiled backend
 from test_semantics import *  # noqa: E402,F403
 
-from hybridrill import Edge, HybridAutomaton, Mode, ModelError, SolverError, load_model  # noqa: E402
+from hybridrill import (  # noqa: E402
+    Edge,
+    HybridAutomaton,
+    Mode,
+    ModelError,
+    SolverError,
+    ZenoError,
+    load_model,
+    simulate,
+    simulate_many,
+)
 from hybridrill.analysis import component_phases, stick_onsets  # noqa: E402
 from hybridrill.options import SimulationOptions  # noqa: E402
+from hybridrill.testing import drillstring_models, rig_models, simulate_case  # noqa: E402
 
 # where scipy's flow raises, the kernel's returns NaN: the message differs (see below)
 del test_flow_that_cannot_be_evaluated_keeps_the_run_so_far  # noqa: F821
@@ -147,7 +161,6 @@ def test_flow_that_cannot_be_evaluated_stops_with_the_run_so_far():
 def test_kernels_are_cached_on_disk(tmp_path):
     """A second process loads the model's numba callbacks from the cache, not compiles them."""
     import json
-    import os
     import subprocess
     import sys
 
@@ -243,3 +256,141 @@ def test_every_case_of_the_paper_takes_the_same_edges_on_both_backends():
             errors[backend] = max((abs(a - b) for (a, _), (b, _) in zip(mine, theirs)), default=0)
         assert kinds["compiled"] == kinds["scipy"], case.name
         assert errors["compiled"] <= 2 * errors["scipy"] + 1e-7, (case.name, errors)
+
+
+# -- the compiled event loop ---------------------------------------------------------------------
+def _kernel_of(automaton):
+    from hybridrill.compile import compile_automaton
+    from hybridrill.compiled import kernel
+
+    return kernel(compile_automaton(automaton), automaton.initial_mode)
+
+
+def test_the_event_loop_runs_a_whole_drillstring_run_in_one_call(drillstring):
+    result = drillstring.simulate(parameters={"Omega": 16.0}, backend="compiled")
+    stats = _kernel_of(drillstring.automaton).stats
+    before = dict(stats)
+    again = drillstring.simulate(parameters={"Omega": 16.0}, backend="compiled")
+    assert stats["calls"] == before["calls"] + 1  # one call of the loop for the whole run
+    assert all(stats[k] == before[k] for k in stats if k != "calls")  # no hand-back
+    assert result.counters.n_transitions > 40
+    assert _events(again) == _events(result)  # and deterministic
+
+
+def test_a_sliding_motion_is_handed_back_to_python_and_matches_scipy():
+    system = HybridAutomaton(
+        ["x"], [Mode("m", {"x": "-sign(x) + 2*sin(t)"})], initial_state={"x": 0.1}
+    )
+    runs = {
+        b: simulate(system, 6.0, rtol=1e-10, atol=1e-12, backend=b) for b in ("scipy", "compiled")
+    }
+    assert _kernel_of(system).stats["sliding"] >= 1
+    a, b = runs["scipy"], runs["compiled"]
+    assert a.counters.n_crossings == b.counters.n_crossings > 2
+    np.testing.assert_allclose(
+        [s.t_end for s in b.trace], [s.t_end for s in a.trace], rtol=0, atol=1e-9
+    )
+    times = np.linspace(0.0, 6.0, 61)
+    np.testing.assert_allclose(b.trajectory(times), a.trajectory(times), rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize("e", [0.5, 0.8])
+def test_zeno_found_in_the_loop_is_diagnosed_as_on_scipy(e):
+    """The loop hands a run that reaches the event-rate limit back to Python with the event
+    window it had: the run stops at the same impact, with the same diagnosis."""
+    from test_closed_forms import ball
+
+    stops = {}
+    automaton = ball(e)
+    for backend in ("scipy", "compiled"):
+        with pytest.raises(ZenoError) as caught:
+            simulate(automaton, 10.0, rtol=1e-10, atol=1e-12, backend=backend)
+        stops[backend] = caught.value.result
+    assert _kernel_of(automaton).stats["event limit"] == 1
+    a, b = stops["scipy"], stops["compiled"]
+    assert len(b.trace) == len(a.trace)
+    assert b.message.split("cycling:")[1] == a.message.split("cycling:")[1] == " fall->fall (50x)"
+    np.testing.assert_allclose(b.trace.times(), a.trace.times(), rtol=0, atol=1e-9)
+
+
+def test_an_event_rate_limit_on_surface_crossings_names_them_as_on_scipy():
+    """The window the loop hands over names restarts as Python does (the crossings are kept
+    per event, not as bits, so a mode may have any number of surfaces)."""
+    oscillator = HybridAutomaton(
+        ["x", "v"],
+        [Mode("m", {"x": "v", "v": "-400*x - 0.01*sign(v)"})],
+        initial_state={"x": 1.0, "v": 0.0},
+    )
+    stops = {}
+    for backend in ("scipy", "compiled"):  # a crossing every pi/20 s: 6.4 a second
+        with pytest.raises(ZenoError) as caught:
+            simulate(oscillator, 100.0, max_event_rate=5.0, backend=backend)
+        stops[backend] = caught.value.result
+    assert _kernel_of(oscillator).stats["event limit"] == 1
+    a, b = stops["scipy"], stops["compiled"]
+    assert a.counters.n_crossings == b.counters.n_crossings == 50
+    assert b.message.endswith("cycling: surface sign(v) (50x)")
+    assert a.message.endswith("cycling: surface sign(v) (50x)")
+    assert b.t_final == pytest.approx(a.t_final, abs=1e-9)
+
+
+def test_simulate_many_gives_what_simulate_gives():
+    from test_closed_forms import ball
+
+    automaton = ball(0.8)
+    points = [{"e": 0.5}, {"e": 0.7}, {"e": 0.9}]
+    for backend in ("scipy", "compiled"):
+        many = simulate_many(automaton, 1.0, points, rtol=1e-10, atol=1e-12, backend=backend)
+        for point, result in zip(points, many):
+            alone = simulate(
+                automaton, 1.0, parameters=point, rtol=1e-10, atol=1e-12, backend=backend
+            )
+            assert result.status == alone.status == "completed"
+            assert result.parameters["e"] == point["e"]
+            assert _events(result) == _events(alone)
+            assert result.counters == alone.counters
+            assert result.timing["simulate_s"] >= 0.0
+    # a run that stops is returned with its status, not raised
+    stopped = simulate_many(automaton, 10.0, [{"e": 0.5}, {"e": 0.8}], backend="compiled")
+    assert [r.status for r in stopped] == ["zeno", "zeno"]
+    assert "Zeno behaviour" in stopped[0].message
+    with pytest.raises(ModelError, match="unknown parameter"):
+        simulate_many(automaton, 1.0, [{"e": 0.5}, {"E": 0.5}], backend="compiled")
+
+
+def test_a_sweep_batch_is_one_compiled_call_with_the_rows_of_single_runs():
+    from hybridrill.sweep import _model, run_point, run_points
+
+    path = str(EXAMPLES / "navarro2004.toml")
+    points = [{"Omega": omega, "Wob0": 1.0} for omega in (8.0, 16.0, 17.0)]
+    settings = {"backend": "compiled"}
+    alone = [run_point(path, p, t_end=40.0, settings=settings) for p in points]
+    kernel_stats = _kernel_of(_model(path).automaton).stats
+    calls = kernel_stats["calls"]
+    batch = run_points(path, points, t_end=40.0, settings=settings)
+    assert kernel_stats["calls"] == calls + len(points)  # the loops of the batch, in one call
+    for one, row in zip(alone, batch):
+        assert {k: v for k, v in row.items() if k != "wall_s"} == pytest.approx(
+            {k: v for k, v in one.items() if k != "wall_s"}, nan_ok=True
+        )
+    # an invalid point: the batch falls back to single runs, and only that point fails
+    bad = {"Omega": 16.0, "bit.Jb": -1.0}  # violates Jb > 0
+    rows = run_points(path, [points[0], bad], t_end=40.0, settings=settings)
+    assert rows[0]["status"] == "completed"
+    assert rows[1]["status"] == "error"
+    assert "Jb" in rows[1]["message"]
+
+
+@given(st.one_of(rig_models(backward=None), drillstring_models(sizes=(2,), wobs=("constant",))))
+def test_the_compiled_loop_takes_the_edges_scipy_takes(case):
+    """Random bits on a pipe (turned backwards too) and two-inertia strings: both backends
+    take the same edges, at times within 1e-6 s, and end in the same state. (Examples: those
+    of the hypothesis profile: 25 in CI, 300 with ``HYPOTHESIS_PROFILE=thorough``.)"""
+    runs = [simulate_case(case, backend=b, rtol=1e-10, atol=1e-12) for b in ("scipy", "compiled")]
+    a, b = (_events(run) for run in runs)
+    assert [e for _, e in b] == [e for _, e in a]
+    assert max((abs(x - y) for (x, _), (y, _) in zip(a, b)), default=0.0) < 1e-6
+    assert runs[1].final_mode == runs[0].final_mode
+    np.testing.assert_allclose(
+        list(runs[1].final_state.values()), list(runs[0].final_state.values()), rtol=1e-5, atol=1e-7
+    )

@@ -1,12 +1,18 @@
-"""The compiled backend: numba kernels for the segments of a run.
+"""The compiled backend: numba kernels for the event loop and the segments of a run.
 
-The discrete semantics (entry, cascades, resets, simultaneity, hidden crossings) stay those of
-:mod:`hybridrill.simulate`, shared by both backends; what the compiled backend replaces is
-:func:`scipy.integrate.solve_ivp` for one segment, by :func:`segment` of
-:mod:`hybridrill.compiled.integrator` running on kernels generated from the automaton
-(:mod:`hybridrill.compiled.source`). The kernel also runs the hidden-crossing check on the
-segment's steps and returns the events' values where the segment ends (for the simultaneity
-test), so that no Python function is called per step.
+A run on the compiled backend goes through :func:`hybridrill.compiled.loop.run`, the event
+loop of :mod:`hybridrill.simulate` (entry, cascades, priorities, conditions, leaving an
+invariant, the segment's events, simultaneity, resets, restarts, the event limits) in numba,
+calling :func:`~hybridrill.compiled.integrator.segment` (``solve_ivp`` with terminal events,
+step for step, with the hidden-crossing check) for each segment. :meth:`Kernel.run` runs it
+from a checkpoint and returns a :class:`LoopRecord`, which ``_Run`` keeps as it keeps its own
+segments and edges. Whatever the loop does not handle (a sliding motion, a tangent start, a
+limit reached, a failure; :data:`hybridrill.compiled.loop.HANDBACK_REASONS`) it hands back at
+the last checkpoint, and ``_Run`` handles one event in Python, with :meth:`Kernel.segment`
+for its segment where the mode is in the table, then calls the loop again. Both paths follow
+the same rules and are held to the same tests (``tests/test_compiled.py``).
+:meth:`Kernel.run_many` runs the loops of many parameter points in one call
+(:func:`hybridrill.simulate_many`, sweeps).
 
 One :class:`Kernel` is built per compiled automaton, for the modes reachable from its initial
 mode (at most :data:`MAX_MODES`). The generated module is written to a cache directory
@@ -28,16 +34,17 @@ import weakref
 from collections import deque
 from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
 from ..compile import CompiledAutomaton, CompiledMode
-from ..guards.events import SegmentEvent
+from ..guards.events import SegmentEvent, event_name
 from ..options import COMPILED_METHODS
 from .dense import SegmentDense
-from .source import kernel_source
+from .source import CALLBACKS, kernel_source, reset_numbers
 
-__all__ = ["METHODS", "MAX_MODES", "Kernel", "CompiledSegment", "kernel"]
+__all__ = ["METHODS", "MAX_MODES", "Kernel", "CompiledSegment", "LoopRecord", "kernel"]
 
 METHODS = {name: code for code, name in enumerate(COMPILED_METHODS)}
 """The integration methods of the compiled backend and their codes in the kernels (0 RK45,
@@ -58,12 +65,14 @@ _INTEGRATOR: dict = {}
 
 def _integrator():
     """The compiled :func:`~hybridrill.compiled.integrator.segment`, and how long importing it
-    took the first time (numba compiles it then, or loads it from its cache), later 0."""
+    and the event loop (:func:`~hybridrill.compiled.loop.run`) took the first time (numba
+    compiles them then, or loads them from its cache), later 0."""
     if not _INTEGRATOR:
         start = time.perf_counter()
         from .integrator import segment
+        from .loop import HANDBACK_REASONS, run, run_many
 
-        _INTEGRATOR["segment"] = segment
+        _INTEGRATOR.update(segment=segment, run=run, run_many=run_many, reasons=HANDBACK_REASONS)
         return segment, time.perf_counter() - start
     return _INTEGRATOR["segment"], 0.0
 
@@ -135,8 +144,13 @@ class Kernel:
         Mode key to kernel index.
     compile_seconds : float
         Time spent generating and compiling the model functions (or loading them from numba's
-        cache), and, for the first kernel of a process, the integrator; also added to the
-        compiled automaton's ``compile_seconds``.
+        cache), and, for the first kernel of a process, the integrator and the event loop;
+        also added to the compiled automaton's ``compile_seconds``.
+    loops : bool
+        Whether runs go through the event loop (its guard bits fit one int64: at most 62
+        edges leave a mode); otherwise ``_Run`` calls :meth:`segment` per segment.
+    stats : dict
+        Calls of the loop, and how many handed back for each reason: for tests and profiling.
     """
 
     def __init__(self, compiled: CompiledAutomaton, roots: Iterable[Hashable]):
@@ -149,12 +163,32 @@ class Kernel:
         self.module = _load(source)  # numba compiles the model functions (or loads them)
         self.compile_seconds = time.perf_counter() - start + integrator_seconds
         compiled.compile_seconds += self.compile_seconds
-        module = self.module
-        self.addresses = (
-            module.flow.address,
-            module.event_values.address,
-            module.event_rates.address,
+        self.model = tuple(getattr(self.module, name).address for name in CALLBACKS)
+        self.addresses = self.model[:3]
+        self._tables()
+
+    def _tables(self) -> None:
+        """The tables of the event loop (see :func:`hybridrill.compiled.loop.run`)."""
+        modes = self.modes
+        n_guards = max([len(cm.guards) for cm in modes] + [1])
+        n_surfaces = max([len(cm.surfaces) for cm in modes] + [1])
+        self.mode_table = np.array(
+            [(len(cm.guards), len(cm.surfaces), cm.invariant is not None) for cm in modes],
+            dtype=np.int64,
         )
+        self.guard_table = np.full((len(modes), n_guards, 4), -1, dtype=np.int64)
+        self.dynamic = np.zeros((len(modes), n_surfaces), dtype=np.int64)
+        resets = {edge: e for e, edge in enumerate(reset_numbers(modes))}
+        for k, cm in enumerate(modes):
+            for j, g in enumerate(cm.guards):
+                target = self.index.get(g.target, -1)
+                self.guard_table[k, j] = (target, g.direction, g.priority, resets.get((k, j), -1))
+            self.dynamic[k, : len(cm.surfaces)] = cm.dynamic
+        self.tables = (self.model, self.module.N_RAW, self.mode_table, self.guard_table)
+        self.tables += (self.dynamic,)
+        # the guards not to fire at entry are the bits of one int64
+        self.loops = n_guards < 63
+        self.stats = {"calls": 0, **{reason: 0 for reason in _INTEGRATOR["reasons"]}}
 
     def supports(self, cm: CompiledMode) -> bool:
         """Whether ``cm`` is in the table (sliding variants are not)."""
@@ -180,7 +214,7 @@ class Kernel:
         return CompiledSegment(
             t=ts,
             y=ys.T,
-            sol=SegmentDense(ts, t_old, h, y_old, coef, method),
+            sol=SegmentDense(t_old, h, y_old, coef, method),
             status=int(status),
             message=_MESSAGES[int(status)],
             nfev=int(nfev),
@@ -208,6 +242,129 @@ class Kernel:
                 dtype=float,
             ).reshape(len(events), 6),
         )
+
+    def run(self, mode: Hashable, t: float, x, skip, forced, t_end, p, options, n_events, recent):
+        """Run the event loop (:func:`hybridrill.compiled.loop.run`) from the checkpoint
+        ``(mode, t, x, skip, forced)`` (as for :meth:`hybridrill.simulate._Run.enter`) to the
+        end or a hand-back.
+
+        ``p``: the parameters (an array); ``options``: the run's
+        :class:`~hybridrill.options.SimulationOptions`; ``n_events``: the events so far;
+        ``recent``: the times of the last events in the rate window.
+
+        Returns
+        -------
+        LoopRecord
+        """
+        forced_branches = np.full(self.dynamic.shape[1], np.nan)
+        for i, side in (forced or {}).items():
+            forced_branches[i] = side
+        settings, limits = _settings(options, t_end)
+        x = np.ascontiguousarray(x, dtype=float)
+        checkpoint = (float(t), x, self.index[mode], sum(1 << j for j in skip), forced_branches)
+        recent = np.array(recent, dtype=float)
+        out = _INTEGRATOR["run"](
+            self.tables, p, *checkpoint, settings, limits, int(n_events), recent
+        )
+        return self._record(out, options.method)
+
+    def run_many(self, mode: Hashable, t: float, X, P, t_end, options) -> list[LoopRecord]:
+        """The event loops of many parameter points in one compiled call
+        (:func:`hybridrill.compiled.loop.run_many`): point ``i`` starts in ``mode`` at
+        ``(t, X[i])`` with parameters ``P[i]``; one :class:`LoopRecord` per point."""
+        settings, limits = _settings(options, t_end)
+        P, X = np.ascontiguousarray(P, dtype=float), np.ascontiguousarray(X, dtype=float)
+        records = _INTEGRATOR["run_many"](
+            self.tables, P, float(t), X, self.index[mode], settings, limits
+        )
+        return [self._record(out, options.method) for out in records]
+
+    def _record(self, out, method: str) -> LoopRecord:
+        record = LoopRecord(self.modes, out, method)
+        self.stats["calls"] += 1
+        if record.reason is not None:
+            self.stats[record.reason] += 1
+        return record
+
+
+def _settings(options, t_end: float) -> tuple[tuple, tuple]:
+    """The run's settings and event limits as the event loop takes them."""
+    settings = (
+        float(t_end),
+        float(options.rtol),
+        float(options.atol),
+        float(options.max_step),
+        METHODS[options.method],
+        float(options.guard_tol),
+        int(options.max_cascade),
+        bool(options.check_invariants),
+    )
+    limits = (int(options.max_events), float(options.max_event_rate), int(options.rate_window))
+    return settings, limits
+
+
+class LoopRecord:
+    """What one call of the compiled event loop did, in the terms of
+    :mod:`hybridrill.simulate`.
+
+    Attributes
+    ----------
+    finished : bool
+        Whether the run reached its end; else it handed back at the checkpoint
+        ``(mode, t, x, skip, forced)``, for ``reason`` (one of
+        :data:`hybridrill.compiled.loop.HANDBACK_REASONS`).
+    mode, t, x, skip, forced
+        Where the run ended, or the checkpoint.
+    pieces : list of tuple
+        ``(mode, t, y, dense, nfev)`` per segment integrated, in time order.
+    edges : list of tuple
+        ``(t, guard, x_before, x_after)`` per edge taken (``guard`` a
+        :class:`~hybridrill.compile.CompiledGuard`).
+    n_transitions, n_crossings : int
+        Edges taken and surface crossings.
+    """
+
+    def __init__(self, modes: Sequence[CompiledMode], out, method: str):
+        code, m, t, x, skip, forced, n_transitions, n_crossings = out[:8]
+        pt_t, pt_y, iv_t, iv_h, iv_y, iv_c, pieces, tr_t, tr_i, tr_xb, tr_xa = out[8:19]
+        self._log, self._modes = out[19:], modes
+        self.finished = code < 0
+        self.reason = None if self.finished else _INTEGRATOR["reasons"][code]
+        self.mode, self.t, self.x = modes[m].key, float(t), x
+        self.skip = frozenset(j for j in range(63) if skip >> j & 1)
+        self.forced = {i: float(v) for i, v in enumerate(forced) if not np.isnan(v)} or None
+        self.n_transitions, self.n_crossings = int(n_transitions), int(n_crossings)
+        self.pieces = [
+            (
+                modes[k].key,
+                pt_t[a:b],
+                pt_y[a:b].T,
+                SegmentDense(iv_t[c:d], iv_h[c:d], iv_y[c:d], iv_c[c:d], method),
+                nfev,
+            )
+            for k, a, b, c, d, nfev in pieces.tolist()
+        ]
+        self.edges = [
+            (when, modes[k].guards[j], before, after)
+            for when, (k, j, _), before, after in zip(tr_t.tolist(), tr_i.tolist(), tr_xb, tr_xa)
+        ]
+
+    def __iter__(self):
+        return iter((self.mode, self.t, self.x, self.skip, self.forced))
+
+    def window_events(self, last: int) -> list[tuple[float, object]]:
+        """The last ``last`` events counted in the rate window, as ``(t, what)``; ``what``
+        names the event when called (for :class:`~hybridrill.guards.zeno.EventLimits`)."""
+        times, table, _ = self._log
+        rows = [i for i in range(len(times)) if table[i, 4]][-last:]
+        return [(float(times[i]), partial(self._name, *table[i, :4].tolist())) for i in rows]
+
+    def _name(self, kind: int, m: int, a: int, b: int) -> str:
+        cm = self._modes[m]
+        if kind == 0:
+            return cm.guards[a].edge.label
+        crossings = self._log[2][a:b].tolist()
+        return ", ".join(event_name(cm, code // 2, bool(code % 2)) for code in crossings)
 
 
 def _reachable(compiled: CompiledAutomaton, roots: Iterable[Hashable]) -> list[CompiledMode]:

@@ -32,7 +32,7 @@ from numba import types
 from numba.core.extending import intrinsic
 from scipy.integrate import DOP853, RK45
 
-__all__ = ["MODEL_FUNCTION", "segment"]
+__all__ = ["MODEL_FUNCTION", "segment", "interpolate"]
 
 _VECTOR = types.float64[::1]
 _POINTER = types.CPointer(types.float64)
@@ -238,6 +238,21 @@ def _dense_at(method, tt, t_old, h, y_old, coef, out):
             else:
                 acc *= 1.0 - x
         out[i] = acc + y_old[i]
+
+
+@numba.njit(
+    (types.int64, _VECTOR, _VECTOR, _VECTOR, types.float64[:, ::1])
+    + (types.float64[:, :, ::1], types.float64[:, ::1]),
+    cache=True,
+    error_model="numpy",
+)
+def interpolate(method, times, t_old, h, y_old, coef, out):
+    """The dense output of a segment at ``times`` into the rows of ``out``: interval ``i``,
+    ``(t_old[i], t_old[i + 1]]``, by the interpolant of its step (outside, the nearest)."""
+    last = t_old.size - 1
+    for i in range(times.size):
+        k = min(max(np.searchsorted(t_old, times[i]) - 1, 0), last)
+        _dense_at(method, times[i], t_old[k], h[k], y_old[k], coef[k], out[i])
 
 
 @_jit

@@ -42,6 +42,7 @@ __all__ = [
     "choose_branch",
     "initial_branches",
     "segment_events",
+    "event_name",
 ]
 
 SLIDING = "sliding"
@@ -320,3 +321,13 @@ def segment_events(
             )
             events.append(SegmentEvent("slide", i, function, None, guard_tol, int(side)))
     return events
+
+
+def event_name(cm: CompiledMode, raw: int, band: bool) -> str:
+    """What the crossing of raw event function ``raw`` of ``cm`` (its guards, then its
+    surfaces) that did not take an edge was, for diagnoses; ``band``: leaving a band."""
+    if band:
+        return "a function left its surface tangentially"
+    if raw >= len(cm.guards):
+        return f"surface {cm.surfaces[raw - len(cm.guards)].origin}"
+    return f"{cm.guards[raw].edge.label} (condition false)"

@@ -34,7 +34,8 @@ class EventLimits:
 
     def check(self, t: float, what: str, n_events: int, rate: bool = True) -> str | None:
         """Record an event ``what`` at ``t`` (the run's ``n_events``-th); return the diagnosis
-        if a limit is exceeded, else ``None``. ``rate``: count it in the window."""
+        if a limit is exceeded, else ``None``. ``rate``: count it in the window. ``what`` is
+        a name, or a function that returns it (called only for a diagnosis)."""
         if n_events > self.max_events:
             return f"more than {self.max_events} events (max_events); the last at t = {t:.12g}"
         if not rate:
@@ -46,7 +47,7 @@ class EventLimits:
         span = t - first
         if span * self.max_rate >= self.window:
             return None
-        cycling = Counter(w for _, w in self.recent).most_common(4)
+        cycling = Counter(w if isinstance(w, str) else w() for _, w in self.recent).most_common(4)
         names = ", ".join(f"{w} ({n}x)" for w, n in cycling)
         return (
             f"Zeno behaviour: {self.window} events within {span:.3g} time units (limit "
