@@ -667,6 +667,8 @@ class _Run:
                 mode, t, x, skip, forced = record
                 if record.finished:
                     return self.result("completed", "", t, x, mode)
+                if record.paused:  # it kept its records; it goes on from where it stopped
+                    continue
             pending = self.step(mode, t, x, skip, forced)
             mode, t, x, skip, forced = pending[1:]
             if pending[0]:

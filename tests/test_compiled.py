@@ -394,3 +394,21 @@ def test_the_compiled_loop_takes_the_edges_scipy_takes(case):
     np.testing.assert_allclose(
         list(runs[1].final_state.values()), list(runs[0].final_state.values()), rtol=1e-5, atol=1e-7
     )
+
+
+def test_a_long_run_pauses_the_loop_and_goes_on_unchanged(drillstring):
+    """After ``CHUNK`` steps the loop returns at a checkpoint, so that its records do not pile
+    up in memory; the run goes on from there as if nothing had happened."""
+    from hybridrill.compiled.loop import CHUNK
+
+    stats = _kernel_of(drillstring.automaton).stats
+    settings = dict(parameters={"Omega": 16.0}, t_end=1400.0, rtol=1e-8, atol=1e-10)
+    before = dict(stats)
+    compiled_run = drillstring.simulate(backend="compiled", **settings)
+    assert compiled_run.counters.n_steps > CHUNK
+    assert stats["calls"] - before["calls"] >= 2  # it paused, and did not hand back
+    assert all(stats[reason] == before[reason] for reason in stats if reason != "calls")
+    scipy_run = drillstring.simulate(backend="scipy", **settings)
+    a, b = _events(scipy_run), _events(compiled_run)
+    assert [e for _, e in b] == [e for _, e in a]
+    assert max(abs(x - y) for (x, _), (y, _) in zip(a, b)) < 1e-5

@@ -155,9 +155,9 @@ class Kernel:
 
     def __init__(self, compiled: CompiledAutomaton, roots: Iterable[Hashable]):
         self._segment, integrator_seconds = _integrator()
-        start = time.perf_counter()
         automaton = compiled.automaton
-        self.modes = _reachable(compiled, roots)
+        self.modes = _reachable(compiled, roots)  # (their compile time is counted by compiled)
+        start = time.perf_counter()
         self.index = {cm.key: k for k, cm in enumerate(self.modes)}
         source = kernel_source(self.modes, automaton.state_symbols, automaton.parameter_symbols)
         self.module = _load(source)  # numba compiles the model functions (or loads them)
@@ -309,8 +309,9 @@ class LoopRecord:
 
     Attributes
     ----------
-    finished : bool
-        Whether the run reached its end; else it handed back at the checkpoint
+    finished, paused : bool
+        Whether the run reached its end, or the loop paused after
+        :data:`hybridrill.compiled.loop.CHUNK` steps; else it handed back at the checkpoint
         ``(mode, t, x, skip, forced)``, for ``reason`` (one of
         :data:`hybridrill.compiled.loop.HANDBACK_REASONS`).
     mode, t, x, skip, forced
@@ -328,8 +329,8 @@ class LoopRecord:
         code, m, t, x, skip, forced, n_transitions, n_crossings = out[:8]
         pt_t, pt_y, iv_t, iv_h, iv_y, iv_c, pieces, tr_t, tr_i, tr_xb, tr_xa = out[8:19]
         self._log, self._modes = out[19:], modes
-        self.finished = code < 0
-        self.reason = None if self.finished else _INTEGRATOR["reasons"][code]
+        self.finished, self.paused = code == -1, code == -2
+        self.reason = None if code < 0 else _INTEGRATOR["reasons"][code]
         self.mode, self.t, self.x = modes[m].key, float(t), x
         self.skip = frozenset(j for j in range(63) if skip >> j & 1)
         self.forced = {i: float(v) for i, v in enumerate(forced) if not np.isnan(v)} or None

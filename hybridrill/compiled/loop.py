@@ -36,7 +36,10 @@ _jit = numba.njit(cache=True, error_model="numpy")
 FLOW, VALUES, RATES, SIZES, CONDITIONS, INVARIANT, JUMPS, RESETS = range(8)
 # columns of the guard table
 TARGET, DIRECTION, PRIORITY, RESET = range(4)
-FINISHED = -1
+FINISHED, PAUSED = -1, -2
+CHUNK = 10_000
+"""After this many steps the loop returns at its next checkpoint (``PAUSED``), so that what it
+records is kept (or dropped, with ``dense=False``) as the run goes and memory stays bounded."""
 HANDBACK_REASONS = (
     "sliding",
     "tangent",
@@ -300,8 +303,9 @@ def run(kernel, p, t, x, m, skip, forced, settings, limits, n_events, recent):
     -------
     tuple
         ``(code, m, t, x, skip, forced, n_transitions, n_crossings)``: ``code`` is -1 when the
-        run reached ``t_end`` (then ``m, t, x`` where it ended) or the index of the reason in
-        :data:`HANDBACK_REASONS` (then the checkpoint Python goes on from); then the records:
+        run reached ``t_end`` (then ``m, t, x`` where it ended), -2 when the loop paused after
+        :data:`CHUNK` steps, or the index of the reason in :data:`HANDBACK_REASONS` (then, as
+        for a pause, the checkpoint to go on from); then the records:
         step times and states; the dense output's intervals (start, length, state, coefficients);
         one row per segment (mode, first and end step, first and end interval, flow
         evaluations); one per edge taken (time; mode, guard, target; state before and after);
@@ -348,6 +352,9 @@ def run(kernel, p, t, x, m, skip, forced, settings, limits, n_events, recent):
     forced = forced.copy()
     code = FINISHED
     while True:
+        if n_pt >= CHUNK:
+            code = PAUSED
+            break
         c_m, c_t, c_x, c_skip, c_forced = m, t, x.copy(), skip, forced.copy()
         c_counts = (n_pt, n_iv, n_pc, n_tr, n_log, n_hp, n_rate, n_trans, n_cross)
         need = n_tr + max_cascade + 2
