@@ -221,6 +221,12 @@ def _parameters(model, assignments) -> dict[str, float]:
             known = ", ".join(model.parameters) or "none"
             raise ModelError(f"--set {name}: unknown parameter; the model's parameters: {known}")
         values[name] = value
+    if values:  # the constraints, with what --set changed (named as given on the line)
+        try:
+            model.automaton.check_parameter_values({**model.parameters, **values})
+        except ModelError as exc:
+            changed = ", ".join(f"{name}={value:g}" for name, value in values.items())
+            raise ModelError(f"--set {changed}: {exc.message}") from None
     return values
 
 
