@@ -128,7 +128,10 @@ def test_zeno_run_exits_3_and_keeps_its_output(tmp_path, capsys):
         (["run", MODEL, "--set", "Omega=fast"], "expected NAME=NUMBER"),
         (["run", MODEL, "--set", "Omega=nan"], "expected NAME=NUMBER"),
         (["run", MODEL, "--set", "J=-1"], "--set J=-1: the parameters must satisfy J > 0"),
-        (["sweep", MODEL, "--grid", "Omega=1:2:2", "--set", "J=-1", "--out", "x.csv"], "--set J=-1"),
+        (
+            ["sweep", MODEL, "--grid", "Omega=1:2:2", "--set", "J=-1", "--out", "x.csv"],
+            "--set J=-1",
+        ),
         (["run", MODEL, "--rtol", "-1"], "expected a positive number"),
         (["run", MODEL, "--csv", "x.csv"], "--csv needs --dt"),
         (["run", MODEL, "--t-end", "-5"], "t_end"),
