@@ -57,9 +57,10 @@ class Argument:
 
 
 def statements(
-    arguments: Sequence[Argument], exprs: Sequence[sp.Basic]
+    arguments: Sequence[Argument], exprs: Sequence[sp.Basic], prefix: str = ""
 ) -> tuple[list[str], list[str]]:
-    """The body of a function of ``arguments`` evaluating ``exprs``, as source lines.
+    """The body of a function of ``arguments`` evaluating ``exprs``, as source lines; the
+    local names start with ``prefix`` (so that several bodies can share one function).
 
     Returns
     -------
@@ -72,9 +73,9 @@ def statements(
     local: dict[sp.Basic, sp.Symbol] = {}
     for a, arg in enumerate(arguments):
         for i, symbol in enumerate(arg.symbols):
-            local[symbol] = sp.Symbol(arg.name if arg.scalar else f"_{a}_{i}")
+            local[symbol] = sp.Symbol(arg.name if arg.scalar else f"{prefix}_{a}_{i}")
     renamed = [e.xreplace(local) for e in exprs]
-    replacements, reduced = sp.cse(renamed, symbols=sp.numbered_symbols("_c"))
+    replacements, reduced = sp.cse(renamed, symbols=sp.numbered_symbols(f"{prefix}_c"))
     used = set().union(*(e.free_symbols for e in (*reduced, *(v for _, v in replacements))))
     lines = []
     for a, arg in enumerate(arguments):
@@ -85,8 +86,8 @@ def statements(
             continue
         source = arg.name
         if arg.array:
-            lines.append(f"_{a} = {arg.name}.tolist()")
-            source = f"_{a}"
+            lines.append(f"{prefix}_{a} = {arg.name}.tolist()")
+            source = f"{prefix}_{a}"
         for i, symbol in wanted:
             lines.append(f"{symbol} = {source}[{i}]")
     for symbol, value in replacements:

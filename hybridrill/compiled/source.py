@@ -1,22 +1,23 @@
 """Source of the compiled model functions of one automaton.
 
 For a table of modes (their index is the ``m`` of the kernels), :func:`kernel_source` writes a
-Python module that numba compiles:
+Python module that numba compiles: eight C callbacks of the signature
+:data:`~hybridrill.compiled.integrator.MODEL_FUNCTION`, ``f(m, t, x, p, s, out)``, each with
+one branch per mode (``resets``: per edge with a reset, numbered by :func:`reset_numbers`):
 
-* per mode ``k``: ``flow_k(t, x, p, s, out)`` (the frozen flow), ``event_values_k`` (the raw
-  event functions: the guards of the mode's edges, then its discontinuity surfaces) and
-  ``event_rates_k`` (their time derivatives along the flow, for the hidden-crossing check),
-  each from the same sympy expressions as the scipy backend's kernels, with :func:`sympy.cse`
-  (:func:`hybridrill.codegen.statements`);
-* for the event loop (:mod:`hybridrill.compiled.loop`), per mode: ``sizes_k`` (the scales of
-  the zero tolerances: of the guards, then of the surfaces), ``conditions_k`` (1 or 0 per
-  edge), ``invariant_k`` (1 or 0, relaxed by the tolerance ``s[0]``) and ``jumps_k`` (the
-  size of each surface's jump for the parameters, -1 where it depends on the state); and
-  ``resets_e`` for each edge ``e`` with a reset, numbered by :func:`reset_numbers`;
-* the dispatchers ``flow(m, ...)``, ``event_values(m, ...)``, ... (``resets(e, ...)``),
-  compiled as C callbacks of the signature
-  :data:`~hybridrill.compiled.integrator.MODEL_FUNCTION`: the kernels call them by their
-  addresses, so that they are compiled once for every model.
+* ``flow`` (the frozen flow), ``event_values`` (the raw event functions: the guards of the
+  mode's edges, then its discontinuity surfaces) and ``event_rates`` (their time derivatives
+  along the flow), for the integrator;
+* ``sizes`` (the scales of the zero tolerances: of the guards, then of the surfaces),
+  ``conditions`` (1 or 0 per edge), ``invariant`` (1 or 0, relaxed by the tolerance
+  ``s[0]``), ``jumps`` (the size of each surface's jump for the parameters, -1 where it
+  depends on the state) and ``resets``, for the event loop (:mod:`hybridrill.compiled.loop`).
+
+Each branch is written from the same sympy expressions as the scipy backend's kernels, with
+:func:`sympy.cse` (:func:`hybridrill.codegen.statements`, its names prefixed per branch). The
+kernels call the callbacks by their addresses, so that they are compiled once for every model;
+one function per callback, rather than one per mode and a dispatcher, halves numba's compile
+time (3.0 s instead of 5.7 s for the paper's model).
 
 The source is built only from validated sympy trees by sympy's printer, never from user text.
 """
@@ -59,30 +60,26 @@ def reset_numbers(modes: Sequence[CompiledMode]) -> list[tuple[int, int]]:
     return [(k, j) for k, cm in enumerate(modes) for j, reset in enumerate(cm.reset_exprs) if reset]
 
 
-def _function(
-    name: str, arguments: Sequence[Argument], exprs: Sequence, boolean: bool = False
+def _branch(
+    arguments: Sequence[Argument], exprs: Sequence, prefix: str, boolean: bool = False
 ) -> list[str]:
-    """``def name(t, x, p, s, out)`` writing ``exprs`` into ``out`` (``boolean``: as 1.0 or
-    0.0)."""
-    lines = [f"@{_JIT}", f"def {name}(t, x, p, s, out):"]
+    """The lines (unindented) that write ``exprs`` into ``out`` (``boolean``: as 1.0 or 0.0),
+    their local names starting with ``prefix``."""
     if not exprs:
-        return [*lines, "    return", "", ""]
-    body, values = statements(arguments, exprs)
-    lines += [f"    {line}" for line in body]
+        return ["return"]
+    body, values = statements(arguments, exprs, prefix)
     if boolean:
         values = [f"1.0 if {value} else 0.0" for value in values]
-    lines += [f"    out[{i}] = {value}" for i, value in enumerate(values)]
-    return [*lines, "", ""]
+    return [*body, *(f"out[{i}] = {value}" for i, value in enumerate(values)), "return"]
 
 
-def _dispatcher(name: str, count: int) -> list[str]:
+def _callback(name: str, branches: Sequence[list[str]]) -> list[str]:
+    """``name(m, t, x, p, s, out)``: branch ``m`` of ``branches``, as a C callback."""
     lines = [f"@{_CALLBACK}", f"def {name}(m, t, x, p, s, out):"]
-    for k in range(count):
-        keyword = "if" if k == 0 else "elif"
-        lines += [f"    {keyword} m == {k}:", f"        {name}_{k}(t, x, p, s, out)"]
-    if not count:
-        lines.append("    return")
-    return [*lines, "", ""]
+    for k, branch in enumerate(branches):
+        lines.append(f"    {'if' if k == 0 else 'elif'} m == {k}:")
+        lines += [f"        {line}" for line in branch]
+    return [*lines, "    return", "", ""]
 
 
 def _arguments(cm: CompiledMode, states, parameters) -> list[Argument]:
@@ -94,26 +91,29 @@ def _arguments(cm: CompiledMode, states, parameters) -> list[Argument]:
     ]
 
 
-def _mode_functions(k: int, cm: CompiledMode, arguments: list[Argument]) -> list[str]:
-    """The model functions of mode ``k``."""
+def _mode_functions(k: int, cm: CompiledMode, arguments: list[Argument]) -> dict[str, list[str]]:
+    """The branches of mode ``k`` in each model function but ``resets``."""
     raw = raw_functions(cm)
-    lines = _function(f"flow_{k}", arguments, cm.frozen_flow)
-    lines += _function(f"event_values_{k}", arguments, raw)
-    lines += _function(f"event_rates_{k}", arguments, [cm.rate(h) for h in raw])
-    lines += _function(f"sizes_{k}", arguments, cm.size_exprs)
+    prefix = f"_m{k}"
     conditions = [sp.true if g.edge.condition is None else g.edge.condition for g in cm.guards]
-    lines += _function(f"conditions_{k}", arguments, conditions, boolean=True)
     if cm.relaxed_invariant is None:
-        lines += _function(f"invariant_{k}", arguments, [])
+        invariant = ["return"]
     else:
         relaxed, tol = cm.relaxed_invariant
         with_tol = [*arguments[:3], Argument("s", [tol])]  # the tolerance comes as s[0]
-        lines += _function(f"invariant_{k}", with_tol, [relaxed], boolean=True)
+        invariant = _branch(with_tol, [relaxed], prefix, boolean=True)
     jumps = cm.jump_exprs
     if jumps is None:
         jumps = [sp.Integer(-1)] * len(cm.surfaces)
-    lines += _function(f"jumps_{k}", arguments, jumps)
-    return lines
+    return {
+        "flow": _branch(arguments, cm.frozen_flow, prefix),
+        "event_values": _branch(arguments, raw, prefix),
+        "event_rates": _branch(arguments, [cm.rate(h) for h in raw], prefix),
+        "sizes": _branch(arguments, cm.size_exprs, prefix),
+        "conditions": _branch(arguments, conditions, prefix, boolean=True),
+        "invariant": invariant,
+        "jumps": _branch(arguments, jumps, prefix),
+    }
 
 
 def kernel_source(modes: Sequence[CompiledMode], states, parameters) -> str:
@@ -144,12 +144,13 @@ def kernel_source(modes: Sequence[CompiledMode], states, parameters) -> str:
         "",
         "",
     ]
+    branches: dict[str, list[list[str]]] = {name: [] for name in CALLBACKS}
     for k, cm in enumerate(modes):
-        lines += _mode_functions(k, cm, _arguments(cm, states, parameters))
-    edges = reset_numbers(modes)
-    for e, (k, j) in enumerate(edges):
+        for name, branch in _mode_functions(k, cm, _arguments(cm, states, parameters)).items():
+            branches[name].append(branch)
+    for e, (k, j) in enumerate(reset_numbers(modes)):
         arguments = _arguments(modes[k], states, parameters)
-        lines += _function(f"resets_{e}", arguments, modes[k].reset_exprs[j])
+        branches["resets"].append(_branch(arguments, modes[k].reset_exprs[j], f"_e{e}"))
     for name in CALLBACKS:
-        lines += _dispatcher(name, len(edges) if name == "resets" else len(modes))
+        lines += _callback(name, branches[name])
     return "\n".join(lines) + "\n"
