@@ -357,7 +357,7 @@ class LoopRecord:
         """The last ``last`` events counted in the rate window, as ``(t, what)``; ``what``
         names the event when called (for :class:`~hybridrill.guards.zeno.EventLimits`)."""
         times, table, _ = self._log
-        rows = [i for i in range(len(times)) if table[i, 4]][-last:]
+        rows = np.flatnonzero(table[:, 4])[-last:].tolist() if last > 0 else []
         return [(float(times[i]), partial(self._name, *table[i, :4].tolist())) for i in rows]
 
     def _name(self, kind: int, m: int, a: int, b: int) -> str:

@@ -46,7 +46,6 @@ CALLBACKS = (
 )
 """The model functions of a kernel module, in the order of the kernels' address tuple."""
 
-_JIT = 'numba.njit(cache=True, error_model="numpy")'
 _CALLBACK = 'numba.cfunc(MODEL_FUNCTION, cache=True, error_model="numpy")'
 
 
