@@ -67,7 +67,7 @@ def main() -> None:
     for n in args.sizes:
         rows = {}
         for backend in ("scipy", "compiled"):
-            automaton = drillstring(n).flatten()  # a fresh automaton: compiled from scratch
+            automaton = drillstring(n).compose()  # a fresh automaton: compiled from scratch
             rows[backend] = measure(automaton, args.t_end, args.repeats, backend)
         for backend, row in rows.items():
             speedup = rows["scipy"]["per_second"] / row["per_second"]

@@ -3,15 +3,15 @@
 The data path, one module per arrow::
 
     model file (io.modelfile) -> components and port graph (ports, graph)
-        -> flat automaton (automaton, graph) -> compiled functions (compile, codegen)
-        -> simulation (simulate) -> mode trace and trajectory (trace, result)
+        -> composed model (compose) -> kernels per component definition (kernels)
+        -> simulation (engine, simulate) -> mode trace and trajectory (trace, result)
         -> analysis and plots (signals, analysis, plotting, paper)
 
 >>> from hybridrill import HybridAutomaton, Mode, Edge, simulate
 """
 
 from .automaton import DIRECTIONS, Automaton, Edge, HybridAutomaton, Mode
-from .compile import CompiledAutomaton, compile_automaton
+from .compose import Composition
 from .errors import (
     ChatteringError,
     ExpressionError,
@@ -23,7 +23,7 @@ from .errors import (
     SolverError,
     ZenoError,
 )
-from .graph import FlatAutomaton, PortGraph
+from .graph import PortGraph
 from .io.modelfile import load_model, loads_model
 from .model import Model
 from .ports import PORT_KINDS, Port, Subsystem
@@ -31,7 +31,7 @@ from .result import Counters, Result, Trajectory
 from .signals import signals
 from .simulate import SimulationOptions, simulate, simulate_many
 from .symbolic import t
-from .trace import ModeTrace, Segment
+from .trace import ModeTrace, Visit
 
 __version__ = "0.1.0"
 
@@ -41,8 +41,7 @@ __all__ = [
     "Edge",
     "HybridAutomaton",
     "Mode",
-    "CompiledAutomaton",
-    "compile_automaton",
+    "Composition",
     "ChatteringError",
     "ExpressionError",
     "HybridrillError",
@@ -52,7 +51,6 @@ __all__ = [
     "SimulationStopped",
     "SolverError",
     "ZenoError",
-    "FlatAutomaton",
     "PortGraph",
     "load_model",
     "loads_model",
@@ -69,5 +67,5 @@ __all__ = [
     "simulate_many",
     "t",
     "ModeTrace",
-    "Segment",
+    "Visit",
 ]

@@ -14,7 +14,7 @@ A :class:`HybridAutomaton` is pure, immutable, validated data:
 
 Expressions may use the time symbol ``t`` (:data:`hybridrill.t`), the states and the parameters.
 They can be given as sympy objects, numbers, or strings, which are parsed safely
-(:mod:`hybridrill.io.expressions`).
+(:mod:`hybridrill.symbolic.expressions`).
 
 Examples
 --------
@@ -41,7 +41,6 @@ from types import MappingProxyType
 import sympy as sp
 
 from .errors import ModelError
-from .io.expressions import is_valid_name
 from .symbolic import (
     canonical_symbols,
     check_expression,
@@ -50,6 +49,7 @@ from .symbolic import (
     to_condition,
     to_expr,
 )
+from .symbolic.expressions import is_valid_name
 
 __all__ = [
     "Mode",
@@ -148,20 +148,41 @@ class Edge:
         the reset) for the edge to fire: the guard set is the crossing of ``g = 0`` restricted
         to ``condition``. Two edges with the same guard and complementary conditions send the
         state to one target or the other.
+    sync : str, optional
+        A synchronisation label. In a composition, the edges of several components that carry
+        the same label fire together: when one of them fires (its guard crosses), every other
+        component whose edges use the label takes one of its edges with that label at the same
+        instant, or, if one of them cannot (no such edge from its mode has its condition true
+        and its guard on its firing side), none does. An edge with a label may have no guard
+        (``guard=None``): it then fires only with a partner.
     """
 
     source: str
     target: str
-    guard: sp.Expr
+    guard: sp.Expr | None
     direction: str
     reset: Mapping[str, sp.Expr] = field(default_factory=dict)
     priority: int = 0
     name: str | None = None
     condition: sp.Basic | None = None
+    sync: str | None = None
 
     def __post_init__(self) -> None:
         where = (f"edges[{self.label}]",)
-        object.__setattr__(self, "guard", to_expr(self.guard, (*where, "guard")))
+        if self.sync is not None and not is_valid_name(self.sync):
+            raise ModelError(
+                f"invalid synchronisation label {self.sync!r}; expected an identifier",
+                (*where, "sync"),
+            )
+        if self.guard is None:
+            if self.sync is None:
+                raise ModelError(
+                    f"edge {self.label!r} has no guard: only an edge with a synchronisation "
+                    "label (sync) may go without one",
+                    (*where, "guard"),
+                )
+        else:
+            object.__setattr__(self, "guard", to_expr(self.guard, (*where, "guard")))
         object.__setattr__(self, "reset", _expressions(self.reset, (*where, "reset")))
         if self.condition is not None:
             condition = to_condition(self.condition, (*where, "condition"))
@@ -181,16 +202,21 @@ class Edge:
         reset = ", ".join(f"{s} := {e}" for s, e in self.reset.items())
         reset = f", reset {reset}" if reset else ""
         when = f" if {self.condition}" if self.condition is not None else ""
-        return f"Edge({self.label!r}: {self.guard} {self.direction}{when}{reset})"
+        sync = f" sync {self.sync}" if self.sync is not None else ""
+        crossing = "with its partners" if self.guard is None else f"{self.guard} {self.direction}"
+        return f"Edge({self.label!r}: {crossing}{when}{sync}{reset})"
 
     def describe(self) -> list[str]:
         """Readable lines: the crossing, the condition, the reset."""
-        line = (
-            f"edge {self.label}: {self.source} -> {self.target} when {sp.sstr(self.guard)} "
-            f"crosses 0 ({self.direction})"
-        )
+        if self.guard is None:
+            when = f"its partners on label {self.sync} fire"
+        else:
+            when = f"{sp.sstr(self.guard)} crosses 0 ({self.direction})"
+        line = f"edge {self.label}: {self.source} -> {self.target} when {when}"
         if self.condition is not None:
             line += f" and {sp.sstr(self.condition)}"
+        if self.sync is not None and self.guard is not None:
+            line += f", sync {self.sync}"
         if self.priority:
             line += f", priority {self.priority}"
         return [line, *(f"  reset {s} := {sp.sstr(e)}" for s, e in self.reset.items())]
@@ -199,8 +225,9 @@ class Edge:
 class Automaton:
     """The interface of an automaton, as the compiler and the simulator see it.
 
-    :class:`HybridAutomaton` stores its modes explicitly; a flattened port graph
-    (:class:`hybridrill.graph.FlatAutomaton`) builds the product modes it is asked for, lazily.
+    :class:`HybridAutomaton` stores its modes explicitly; a composed port graph
+    (:class:`hybridrill.compose.Composition`) builds the product modes it is asked for, for
+    analysis (the simulator never does: it runs each component's own modes).
     Modes are identified by hashable *keys*: a name here, a tuple of component modes there.
 
     Attributes
@@ -270,7 +297,7 @@ class Automaton:
             return True
         test = self.__dict__.get("_constraint_test")
         if test is None:
-            from .codegen import Argument, generate
+            from .symbolic.codegen import Argument, generate
 
             test = generate(
                 [Argument("p", self.parameter_symbols)], list(self.constraints), "constraints"
@@ -502,8 +529,8 @@ class HybridAutomaton(Automaton):
                     (*where, "name"),
                 )
             labels.add(edge.label)
-            guard = self._checked(edge.guard, (*where, "guard"))
-            if not guard.free_symbols:
+            guard = None if edge.guard is None else self._checked(edge.guard, (*where, "guard"))
+            if guard is not None and not guard.free_symbols:
                 raise ModelError(
                     f"the guard of edge {edge.label!r} is the constant {guard}: "
                     "it never crosses zero",
@@ -529,6 +556,7 @@ class HybridAutomaton(Automaton):
                     edge.priority,
                     edge.name,
                     condition,
+                    edge.sync,
                 )
             )
         return checked

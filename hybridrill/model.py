@@ -50,12 +50,10 @@ class Model:
         size = f"{len(a.states)} states, {len(a.parameters)} parameters"
         if self.graph is None:
             return f"{size}, {len(a.modes)} modes, {len(a.edges)} edges"
-        combinations = 1
-        for sub in self.graph.components.values():
-            combinations *= len(sub.automaton.modes)
+        modes = sum(len(sub.automaton.modes) for sub in self.graph.components.values())
         return (
             f"{len(self.graph.components)} components, {len(self.graph.connections)} "
-            f"connections, {size}, {combinations} mode combinations (built as reached)"
+            f"connections, {size}, {modes} component modes"
         )
 
     @property

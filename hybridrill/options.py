@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import os
 from collections.abc import Mapping
@@ -16,7 +15,8 @@ METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 """The integration methods of :func:`scipy.integrate.solve_ivp`."""
 
 BACKENDS = ("scipy", "compiled")
-"""The integration backends: scipy's ``solve_ivp``, or numba kernels (``hybridrill[fast]``)."""
+"""The segment integrators: scipy's solvers, or the compiled one (:mod:`hybridrill.engine`);
+the event rules are the same compiled code for both."""
 
 COMPILED_METHODS = ("RK45", "DOP853")
 """The methods of the compiled backend."""
@@ -52,12 +52,14 @@ class SimulationOptions:
         keeps the solver's steps, the mode trace and the final state.
     check_invariants : bool
         Check each mode's invariant when it is entered and left.
-    backend : {"scipy", "compiled"}
-        What integrates the segments: :func:`scipy.integrate.solve_ivp`, or numba kernels
-        generated from the flows and guards (the same steps and events; needs numba,
-        ``pip install "hybridrill[fast]"``; methods RK45 and DOP853). The discrete semantics
-        are the same for both. Default: the environment variable ``HYBRIDRILL_BACKEND`` if
-        set, else ``"scipy"``.
+    backend : {"compiled", "scipy"}
+        What integrates the segments between events: the compiled integrator, which runs a
+        whole run in one call of the compiled event loop (methods RK45 and DOP853: scipy's
+        steps, step for step), or scipy's solver objects (every method), driven step by step
+        from Python. The event rules are the same compiled code for both
+        (:mod:`hybridrill.engine.rules`). Default: the environment variable
+        ``HYBRIDRILL_BACKEND`` if set, else ``"compiled"`` for RK45 and DOP853 and
+        ``"scipy"`` for the other methods.
     """
 
     rtol: float = 1e-8
@@ -71,9 +73,14 @@ class SimulationOptions:
     guard_tol: float = 1e-10
     dense: bool = True
     check_invariants: bool = True
-    backend: str = field(default_factory=lambda: os.environ.get("HYBRIDRILL_BACKEND", "scipy"))
+    backend: str = field(default_factory=lambda: os.environ.get("HYBRIDRILL_BACKEND", ""))
+    _chosen: bool = field(default=True, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        if not self.backend:  # the default: compiled where it can be (again if method changes)
+            compiled = self.method in COMPILED_METHODS
+            object.__setattr__(self, "backend", "compiled" if compiled else "scipy")
+            object.__setattr__(self, "_chosen", False)
         for name in ("rtol", "atol", "max_step", "max_event_rate", "guard_tol"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
@@ -94,12 +101,6 @@ class SimulationOptions:
                 f"unknown backend {self.backend!r}; expected one of: {', '.join(BACKENDS)}",
                 ("backend",),
             )
-        if self.backend == "compiled" and importlib.util.find_spec("numba") is None:
-            raise ModelError(
-                "backend 'compiled' needs numba, which is not installed: "
-                "pip install 'hybridrill[fast]' (or use the backend 'scipy')",
-                ("backend",),
-            )
         if self.backend == "compiled" and self.method not in COMPILED_METHODS:
             raise ModelError(
                 f"the compiled backend integrates with {' or '.join(COMPILED_METHODS)}, "
@@ -113,7 +114,7 @@ class SimulationOptions:
     @classmethod
     def names(cls) -> tuple[str, ...]:
         """The names of the settings."""
-        return tuple(f.name for f in fields(cls))
+        return tuple(f.name for f in fields(cls) if f.init)
 
 
 def with_settings(
@@ -130,6 +131,8 @@ def with_settings(
         )
     if settings:
         values = {f: getattr(options, f) for f in SimulationOptions.names()}
+        if not options._chosen:
+            values["backend"] = ""
         values.update(settings)
         options = SimulationOptions(**values)
     return options

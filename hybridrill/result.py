@@ -1,9 +1,15 @@
-"""The result of a simulation: a dense trajectory, the mode trace, counters and timing."""
+"""The result of a simulation: a dense trajectory, the mode trace, counters and timing.
+
+Both backends record a run the same way, in columns: the integrator's step points, each
+step's interpolant (:mod:`hybridrill.engine.dense`) and where each integration segment starts
+(:class:`Trajectory`), and the transitions (:class:`~hybridrill.trace.ModeTrace`).
+:class:`Piece` objects, one per segment, are made from them when asked for.
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -16,18 +22,19 @@ __all__ = ["Piece", "Trajectory", "Counters", "Result"]
 
 @dataclass(frozen=True)
 class Piece:
-    """One integration segment: the solver's steps and, if kept, its dense output.
+    """One integration segment: the integrator's steps and, if kept, its dense output.
 
     Attributes
     ----------
     mode : hashable
         The mode the segment integrated.
     t : numpy.ndarray
-        The solver's accepted times, ``t[0]`` the start and ``t[-1]`` the end.
+        The integrator's accepted times, ``t[0]`` the start and ``t[-1]`` the end.
     y : numpy.ndarray
         The states at those times, shape ``(n_states, len(t))``.
     sol : callable or None
-        scipy's :class:`~scipy.integrate.OdeSolution` over ``[t[0], t[-1]]``.
+        The dense output over ``[t[0], t[-1]]``: ``sol(t)`` like scipy's
+        :class:`~scipy.integrate.OdeSolution`.
     """
 
     mode: Hashable
@@ -44,6 +51,60 @@ class Piece:
         return float(self.t[-1])
 
 
+@dataclass
+class Interpolants:
+    """The interpolants of steps, in columns (see :mod:`hybridrill.engine.dense`).
+
+    Attributes
+    ----------
+    kinds : numpy.ndarray, shape (n, 2)
+        Kind and number of coefficient rows.
+    spans : numpy.ndarray, shape (n, 3)
+        ``t_old``, ``t_ref``, ``h``.
+    y_old : numpy.ndarray, shape (n, n_states)
+    coef : numpy.ndarray, shape (n, rows, n_states)
+    """
+
+    kinds: np.ndarray
+    spans: np.ndarray
+    y_old: np.ndarray
+    coef: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.kinds)
+
+    def evaluate(self, times: np.ndarray, which: np.ndarray) -> np.ndarray:
+        """The states at ``times``, each by interpolant ``which[k]``: shape
+        ``(len(times), n_states)``."""
+        from .engine.dense import interpolate
+
+        out = np.empty((len(times), self.y_old.shape[1]))
+        if len(times):
+            interpolate(
+                np.ascontiguousarray(times, dtype=float),
+                np.ascontiguousarray(which, dtype=np.int64),
+                self.kinds,
+                self.spans,
+                self.y_old,
+                self.coef,
+                out,
+            )
+        return out
+
+
+class _Dense:
+    """The dense output of one piece of a trajectory, callable like an ``OdeSolution``."""
+
+    def __init__(self, trajectory: Trajectory, index: int):
+        self.trajectory, self.index = trajectory, index
+
+    def __call__(self, t):
+        times = np.asarray(t, dtype=float)
+        flat = np.atleast_1d(times).ravel()
+        out = self.trajectory._evaluate(flat, np.full(flat.size, self.index))
+        return out[0] if times.ndim == 0 else out.T
+
+
 class Trajectory:
     """The piecewise-continuous state trajectory of a run, callable at any time.
 
@@ -52,63 +113,113 @@ class Trajectory:
 
     Parameters
     ----------
-    pieces : sequence of Piece
-        In time order, touching.
     states : sequence of str
         The state names.
+    times : numpy.ndarray
+        Every step point's time, segment after segment (an event time appears twice: at the
+        end of one segment and at the start of the next).
+    points : numpy.ndarray, shape (len(times), n_states)
+        The states there.
+    starts : numpy.ndarray
+        The index of each segment's first point.
+    interpolants : Interpolants or None
+        One per step (none when the run kept no dense output).
+    first : numpy.ndarray or None
+        The index of each segment's first interpolant.
+    modes : callable, optional
+        ``modes(t)``: the mode key at time ``t`` (for :attr:`Piece.mode`).
     """
 
-    def __init__(self, pieces: Sequence[Piece], states: Sequence[str]):
-        self.pieces = tuple(p for p in pieces if p.t_end > p.t_start)
+    def __init__(self, states, times, points, starts, interpolants=None, first=None, modes=None):
         self.states = tuple(states)
-        self._starts = np.array([p.t_start for p in self.pieces])
+        self.times = np.asarray(times, dtype=float)
+        self.points = np.asarray(points, dtype=float).reshape(len(self.times), len(self.states))
+        bounds = np.append(np.asarray(starts, dtype=np.int64), len(self.times))
+        begin, stop = bounds[:-1], bounds[1:]
+        keep = np.flatnonzero(stop - begin > 1)  # segments of positive duration only
+        keep = keep[self.times[stop[keep] - 1] > self.times[begin[keep]]]
+        self._starts, self._stops = begin[keep], stop[keep]
+        self.interpolants = interpolants
+        if interpolants is not None:
+            iv = np.append(np.asarray(first, dtype=np.int64), len(interpolants))
+            self._iv_start, self._iv_stop = iv[:-1][keep], iv[1:][keep]
+        self._modes = modes
+
+    # -- the segments ------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self._starts)
+
+    @property
+    def segment_starts(self) -> np.ndarray:
+        """The start time of each segment (of positive duration)."""
+        return self.times[self._starts]
+
+    @property
+    def segment_ends(self) -> np.ndarray:
+        """The end time of each segment."""
+        return self.times[self._stops - 1]
+
+    def segment_end_state(self, k: int) -> np.ndarray:
+        """The state at the end of segment ``k``."""
+        return self.points[self._stops[k] - 1]
+
+    @cached_property
+    def pieces(self) -> tuple[Piece, ...]:
+        """The segments as :class:`Piece` objects."""
+        out = []
+        for k, (a, b) in enumerate(zip(self._starts.tolist(), self._stops.tolist())):
+            mode = self._modes(self.times[a]) if self._modes is not None else None
+            sol = _Dense(self, k) if self.interpolants is not None else None
+            out.append(Piece(mode, self.times[a:b], self.points[a:b].T, sol))
+        return tuple(out)
 
     @property
     def t_start(self) -> float:
-        return float(self._starts[0]) if self.pieces else math.nan
+        return float(self.times[self._starts[0]]) if len(self) else math.nan
 
     @property
     def t_end(self) -> float:
-        return self.pieces[-1].t_end if self.pieces else math.nan
+        return float(self.times[self._stops[-1] - 1]) if len(self) else math.nan
+
+    def _evaluate(self, times: np.ndarray, pieces: np.ndarray) -> np.ndarray:
+        """The states at ``times`` in ``pieces`` (one per time)."""
+        spans = self.interpolants.spans
+        which = np.searchsorted(spans[:, 0], times, side="left") - 1
+        which = np.clip(which, self._iv_start[pieces], self._iv_stop[pieces] - 1)
+        return self.interpolants.evaluate(times, which)
+
+    def locate(self, times: np.ndarray) -> np.ndarray:
+        """The segment holding each of ``times`` (the later one at an event time)."""
+        return np.clip(np.searchsorted(self.segment_starts, times, side="right") - 1, 0, None)
 
     def __call__(self, time: float | np.ndarray) -> np.ndarray:
         """The state at ``time``: shape ``(n_states,)`` for a scalar, ``(n_states, n)`` else."""
-        if not self.pieces:
+        if not len(self):
             raise ValueError("the trajectory is empty")
-        if any(p.sol is None for p in self.pieces):
+        if self.interpolants is None:
             raise ValueError("this run kept no dense output (dense=False)")
         times = np.asarray(time, dtype=float)
-        flat = np.atleast_1d(times)
+        flat = np.atleast_1d(times).ravel()
         if flat.size and (flat.min() < self.t_start or flat.max() > self.t_end):
             raise ValueError(
                 f"time outside the trajectory's span [{self.t_start:g}, {self.t_end:g}]"
             )
-        out = np.empty((len(self.states), flat.size))
-        for index, where in self.locate(flat):
-            out[:, where] = self.pieces[index].sol(flat[where])
+        out = self._evaluate(flat, self.locate(flat)).T
         return out[:, 0] if times.ndim == 0 else out
-
-    def locate(self, times: np.ndarray) -> list[tuple[int, slice | np.ndarray]]:
-        """Which piece holds each of ``times`` (the later one at an event time): a list of
-        ``(piece index, where)``, ``where`` the positions in ``times`` (a slice when ``times``
-        are sorted, as samples usually are)."""
-        if len(times) > 1 and not np.all(times[1:] >= times[:-1]):
-            which = np.clip(np.searchsorted(self._starts, times, side="right") - 1, 0, None)
-            return [(int(k), np.flatnonzero(which == k)) for k in np.unique(which)]
-        bounds = [0, *np.searchsorted(times, self._starts[1:], side="left").tolist(), len(times)]
-        return [(k, slice(a, b)) for k, (a, b) in enumerate(zip(bounds[:-1], bounds[1:])) if b > a]
 
     @cached_property
     def t(self) -> np.ndarray:
-        """The solver's accepted times of all pieces (an event time appears twice)."""
-        return np.concatenate([p.t for p in self.pieces]) if self.pieces else np.empty(0)
+        """The integrator's accepted times of all segments (an event time appears twice)."""
+        if not len(self):
+            return np.empty(0)
+        return np.concatenate([self.times[a:b] for a, b in zip(self._starts, self._stops)])
 
     @cached_property
     def y(self) -> np.ndarray:
         """The states at :attr:`t`, shape ``(n_states, len(t))``."""
-        if not self.pieces:
+        if not len(self):
             return np.empty((len(self.states), 0))
-        return np.concatenate([p.y for p in self.pieces], axis=1)
+        return np.concatenate([self.points[a:b] for a, b in zip(self._starts, self._stops)]).T
 
 
 @dataclass
@@ -122,11 +233,15 @@ class Counters:
     n_steps : int
         Accepted integration steps.
     n_segments : int
-        Calls of :func:`scipy.integrate.solve_ivp`.
+        Integration segments.
     n_transitions : int
         Edges taken (cascades included).
     n_crossings : int
         Crossings of discontinuity surfaces inside a mode.
+    n_calls : int
+        Calls of the compiled event loop (:func:`hybridrill.engine.loop.advance`): one for a
+        whole run on the compiled backend, plus one per pause of a long run (every
+        ``CHUNK`` steps, to hand its records over); on the scipy backend, one more per segment.
     """
 
     n_rhs: int = 0
@@ -134,6 +249,7 @@ class Counters:
     n_segments: int = 0
     n_transitions: int = 0
     n_crossings: int = 0
+    n_calls: int = 0
 
     @property
     def n_events(self) -> int:
@@ -147,7 +263,7 @@ class Result:
 
     Attributes
     ----------
-    automaton : HybridAutomaton
+    automaton : Automaton
         The automaton simulated.
     parameters : dict of str to float
         The parameter values used.
@@ -160,12 +276,12 @@ class Result:
         The diagnosis when the run stopped early, else ``""``.
     trace : ModeTrace
     trajectory : Trajectory
-        Dense output (when the run kept it) and the solver's steps.
+        Dense output (when the run kept it) and the integrator's steps.
     final_state : dict of str to float
     final_mode : hashable
     counters : Counters
     timing : dict
-        ``compile_s`` (modes compiled during this run) and ``simulate_s`` (the rest).
+        ``compile_s`` (kernels compiled during this run) and ``simulate_s`` (the rest).
     """
 
     automaton: object
@@ -189,7 +305,7 @@ class Result:
 
     @property
     def t(self) -> np.ndarray:
-        """The solver's accepted times (see :attr:`Trajectory.t`)."""
+        """The integrator's accepted times (see :attr:`Trajectory.t`)."""
         return self.trajectory.t
 
     @property
@@ -215,7 +331,7 @@ class Result:
         """
         if not (dt > 0 and math.isfinite(dt)):
             raise ValueError(f"dt must be a positive number, got {dt!r}")
-        if not self.trajectory.pieces:
+        if not len(self.trajectory):
             raise ValueError("the run has no trajectory to sample (it stopped at its start)")
         span = self.t_final - self.t_start
         count = int(math.floor(span / dt * (1 + 1e-12))) + 1

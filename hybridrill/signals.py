@@ -1,8 +1,8 @@
 """Signals of a run: states and algebraic outputs sampled at any times.
 
 A state comes from the run's dense trajectory; an output (``bit.T_b``, ``pid.torque``) is
-evaluated from the state with the output expressions of the mode active at each time, compiled
-once per mode.
+evaluated from the state with the output expressions (as written) of the mode each component
+is in at each time, by the model's kernels, in the order of the port graph.
 """
 
 from __future__ import annotations
@@ -11,7 +11,6 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from .compile import compile_automaton
 from .result import Result
 
 __all__ = ["signals", "evaluate", "resolve"]
@@ -61,13 +60,8 @@ def signals(
     times = np.asarray(times, dtype=float)
     states = result.trajectory(times) if times.size else np.empty((len(result.states), 0))
     states = states.reshape(len(result.states), -1)
-    trajectory = result.trajectory
-    positions = np.arange(times.size)
-    groups: dict = {}
-    for piece, where in trajectory.locate(times) if trajectory.pieces else ():
-        groups.setdefault(trajectory.pieces[piece].mode, []).append(positions[where])
-    groups = {mode: np.concatenate(parts) for mode, parts in groups.items()}
-    return _evaluate(result.automaton, result.parameters, names, times, states, groups, aliases)
+    vectors = result.trace.vectors_at(times)
+    return _evaluate(result.automaton, result.parameters, names, times, states, vectors, aliases)
 
 
 def evaluate(
@@ -92,29 +86,44 @@ def evaluate(
     states : numpy.ndarray
         The states at ``times``, shape ``(n_states, len(times))``.
     modes : sequence
-        The mode at each time (its outputs are used there).
+        The mode (key) at each time (its outputs are used there).
     """
-    where: dict = {}
-    for j, mode in enumerate(modes):
-        where.setdefault(mode, []).append(j)
-    return _evaluate(automaton, parameters, names, times, states, where, aliases)
+    from .engine.layout import layout_of
+
+    layout = layout_of(automaton)
+    vectors: dict = {}
+    rows = []
+    for mode in modes:
+        if mode not in vectors:
+            vectors[mode] = layout.mode_vector(mode)
+        rows.append(vectors[mode])
+    table = np.array(rows, dtype=np.int64).reshape(len(rows), len(layout.names))
+    return _evaluate(automaton, parameters, names, times, states, table, aliases)
 
 
-def _evaluate(automaton, parameters, names, times, states, where, aliases):
-    """:func:`evaluate` with the times grouped by mode (``{mode: indices}``)."""
+def _evaluate(automaton, parameters, names, times, states, vectors, aliases):
+    """:func:`evaluate` with the mode vector of each time (rows of ``vectors``)."""
     targets = {name: resolve(automaton, name, aliases) for name in names}
     wanted = [t for t in dict.fromkeys(targets.values()) if t in automaton.output_names]
     values: dict[str, np.ndarray] = {}
     if wanted:
-        compiled = compile_automaton(automaton)
-        columns = [automaton.output_names.index(w) for w in wanted]
-        p = tuple(float(parameters[name]) for name in automaton.parameters)
-        table = np.empty((len(wanted), len(times)))
-        for mode, indices in where.items():  # all the times of one mode at once
-            row = compiled.mode(mode).outputs_array(times[indices], states[:, indices], p)
-            for i, c in enumerate(columns):
-                table[i, indices] = row[c]
-        values = {w: table[i] for i, w in enumerate(wanted)}
+        from .engine.layout import layout_of
+        from .engine.model import sample
+        from .engine.state import model
+
+        layout = layout_of(automaton)
+        mo, _ = model(layout, layout.parameters(parameters))
+        out = np.empty((len(times), max(layout.n_y, 1)))
+        if len(times):
+            sample(
+                mo,
+                np.ascontiguousarray(times, dtype=float),
+                np.ascontiguousarray(states.T),
+                np.ascontiguousarray(vectors, dtype=np.int64),
+                out,
+            )
+        columns = {name: k for k, name in enumerate(automaton.output_names)}
+        values = {w: out[:, columns[w]] for w in wanted}
     return {
         name: states[automaton.states.index(target)]
         if target in automaton.states

@@ -1,24 +1,22 @@
-"""Simulation: an event-driven loop over :func:`scipy.integrate.solve_ivp`.
+"""Simulation: the event loop on a model's kernels, on either backend.
 
-One call of :func:`simulate` alternates *segments* and *events*:
+One call of :func:`simulate` runs the compiled event loop (:func:`hybridrill.engine.loop.
+advance`) on the model's layout (:mod:`hybridrill.engine.layout`): it alternates *segments*
+(continuous evolution of the mode vector, integrated until the end or the first event) and
+*events* (edges taken, surfaces crossed), by the rules of :mod:`hybridrill.engine.rules`, the
+same on both backends:
 
-1. **Segment.** The current mode's flow is integrated by ``solve_ivp`` with the mode's guards
-   and discontinuity surfaces as terminal events (with directions), until the end time or the
-   first crossing.
-2. **Event.** At a crossing at ``t*``: if edges fired (the located one, and any other that
-   crossed at the same instant), the one of highest priority is taken: its reset is applied,
-   the target mode is entered, and every guard of the new mode is re-checked at the entry state
-   (an instantaneous cascade of edges, bounded by ``max_cascade``). If only discontinuity
-   surfaces were crossed, the mode stays and its branches are re-evaluated.
+* ``backend="compiled"``: the loop integrates the segments itself with the native stepper
+  (:mod:`hybridrill.engine.stepper`, RK45 or DOP853, scipy's step for step), and returns to
+  Python only to hand over what it recorded, every :data:`~hybridrill.engine.state.CHUNK`
+  steps or so;
+* ``backend="scipy"``: the loop returns whenever a segment is to be integrated, and
+  :class:`_Run` integrates it with one of scipy's :class:`~scipy.integrate.OdeSolver` classes,
+  step by step, the loop's own event detection checking every step (the contract is in
+  :mod:`hybridrill.engine.loop`).
 
-The crossing rules (on-surface tolerance, zero at the start, entry cascade, simultaneity) are
-those of :mod:`hybridrill.guards.events`. After each segment, :mod:`hybridrill.guards.verify`
-looks for crossings that scipy's end-point test misses (a guard going through zero and back
-within one step) and, if it finds one, cuts the segment there.
-
-Limits on events per unit of simulated time and in total stop Zeno runs with a
-:class:`~hybridrill.errors.ZenoError` that carries the partial result; a failure of the
-integrator raises :class:`~hybridrill.errors.SolverError`, likewise.
+A run that cannot go on stops with a :class:`~hybridrill.errors.SimulationStopped` (its
+diagnosis in the message) that carries the partial result.
 """
 
 from __future__ import annotations
@@ -26,30 +24,26 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Hashable, Mapping, Sequence
-from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
+from scipy.integrate._ivp import bdf, lsoda, radau, rk
 
 from .automaton import Automaton
-from .compile import CompiledMode, NotSlidable, bind, compile_automaton
+from .engine import dense, ready
+from .engine import state as S
+from .engine.layout import Layout, layout_of
+from .engine.loop import advance, flow_at, step_events
 from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
-from .guards.events import (
-    GuardProbe,
-    SegmentEvent,
-    crossed,
-    event_name,
-    fires_at_entry,
-    initial_branches,
-    segment_events,
-)
-from .guards.verify import hidden_crossing, unseen_crossing
-from .guards.zeno import EventLimits
-from .options import METHODS, SimulationOptions, with_settings
-from .result import Counters, Piece, Result, Trajectory
-from .trace import ModeTrace, Segment, mode_text
+from .options import COMPILED_METHODS, METHODS, SimulationOptions, with_settings
+from .result import Counters, Interpolants, Piece, Result, Trajectory
+from .trace import ModeTrace, StateHistory, mode_text
 
 __all__ = ["SimulationOptions", "simulate", "simulate_many", "METHODS"]
+
+_SOLVERS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF}
+_SOLVERS["LSODA"] = LSODA
 
 
 def simulate(
@@ -69,7 +63,8 @@ def simulate(
     Parameters
     ----------
     automaton : Automaton
-        The automaton; it is compiled on first use and the compiled form is cached.
+        The automaton (a raw one, or a composition); its kernels are loaded or compiled on
+        first use, once per distinct component definition.
     t_end : float
         End time.
     t_start : float, optional
@@ -98,9 +93,10 @@ def simulate(
         For an unknown parameter, state or setting, or a non-finite value.
     ZenoError
         When the event limits are hit (:class:`~hybridrill.errors.ChatteringError` when the flow
-        slides along a discontinuity surface); ``exc.result`` holds the partial result.
+        chatters on a discontinuity surface); ``exc.result`` holds the partial result.
     SolverError
-        When the integrator fails or a flow cannot be evaluated; ``exc.result`` likewise.
+        When the integrator fails, a flow or reset is not finite, or an invariant is violated;
+        ``exc.result`` likewise.
 
     Examples
     --------
@@ -132,12 +128,6 @@ def simulate_many(
 ) -> list[Result]:
     """Simulate one automaton for many parameter points.
 
-    On the compiled backend the event loops of all points run in one compiled call
-    (:meth:`hybridrill.compiled.Kernel.run_many`); a point whose loop hands back to Python
-    (see :mod:`hybridrill.compiled.loop`) goes on in Python as in :func:`simulate`. On the
-    scipy backend this is :func:`simulate` for each point. Either way each result is the one
-    :func:`simulate` gives for that point.
-
     Parameters
     ----------
     automaton : Automaton
@@ -150,9 +140,8 @@ def simulate_many(
     Returns
     -------
     list of Result
-        One per point, in order. A run that stops early is not raised: its partial result is
-        returned, with its ``status`` (``"zeno"``, ``"chattering"``, ``"failed"``) and
-        ``message``. ``timing["simulate_s"]`` shares the batch call's time equally.
+        One per point, in order: the one :func:`simulate` gives. A run that stops early is not
+        raised: its partial result is returned, with its ``status`` and ``message``.
 
     Raises
     ------
@@ -165,22 +154,10 @@ def simulate_many(
         _Run(automaton, t_start, t_end, p, initial_state, initial_mode, options)
         for p in parameter_sets
     ]
-    firsts: list = [None] * len(runs)
-    built = time.perf_counter()
-    kernel = runs[0].table(runs[0].mode0) if runs else None  # compiled in the first run's time
-    start = time.perf_counter()
-    if kernel is not None and kernel.loops:
-        X = np.array([r.x0 for r in runs])
-        P = np.array([r.p_array for r in runs])
-        firsts = kernel.run_many(runs[0].mode0, t_start, X, P, t_end, options)
-    share = (time.perf_counter() - start) / max(len(runs), 1)
     results = []
-    for i, run in enumerate(runs):
-        if i:
-            run._compile_before = run.compiled.compile_seconds
-        run._wall = time.perf_counter() - share - (start - built if i == 0 else 0.0)
+    for run in runs:
         try:
-            results.append(run.execute(firsts[i]))
+            results.append(run.execute())
         except SimulationStopped as stop:
             results.append(stop.result)
     return results
@@ -197,7 +174,7 @@ def _span(t_start: object, t_end: object) -> tuple[float, float]:
     return float(t_start), float(t_end)
 
 
-def _values(names, defaults, overrides, kind: str) -> np.ndarray:
+def _values(names, defaults, overrides, kind: str) -> dict[str, float]:
     values = dict(defaults)
     for name, value in (overrides or {}).items():
         if name not in values:
@@ -208,571 +185,462 @@ def _values(names, defaults, overrides, kind: str) -> np.ndarray:
         if not math.isfinite(value):
             raise ModelError(f"expected a finite value for {kind} {name!r}, got {value}", (name,))
         values[name] = float(value)
-    return np.array([values[n] for n in names], dtype=float)
+    return {n: float(values[n]) for n in names}
 
 
-@dataclass(slots=True)
-class _Outcome:
-    """How a segment ended."""
+def _interpolant(solver, n: int):
+    """The dense output of a scipy solver's last step in the form of
+    :mod:`hybridrill.engine.dense`: ``(kind, rows, t_ref, h, y_old, coef)``."""
+    out = solver.dense_output()
+    if isinstance(out, rk.Dop853DenseOutput):
+        return dense.DOP853, out.F.shape[0], out.t_old, out.h, out.y_old, out.F
+    if isinstance(out, rk.RkDenseOutput):
+        return dense.RK, out.Q.shape[1], out.t_old, out.h, out.y_old, out.Q.T.copy()
+    if isinstance(out, radau.RadauDenseOutput):
+        return dense.RADAU, out.Q.shape[1], out.t_old, out.h, out.y_old, out.Q.T.copy()
+    if isinstance(out, bdf.BdfDenseOutput):
+        h = float(out.denom[0]) if out.order else 1.0
+        return dense.BDF, out.order + 1, out.t, h, np.zeros(n), np.ascontiguousarray(out.D)
+    if isinstance(out, lsoda.LsodaDenseOutput):
+        return dense.LSODA, out.p.size, out.t, out.h, np.zeros(n), out.yh.T.copy()
+    raise TypeError(f"unknown dense output {type(out).__name__}")  # pragma: no cover
 
-    finished: bool  # reached t_end
-    t: float
-    x: np.ndarray
-    t_prev: float  # the last step before t (for the simultaneity test)
-    x_prev: np.ndarray
-    located: list[int]  # the events located at t
-    ends: tuple | None = None  # the events' values at t_prev and t, if the kernel gave them
+
+class _Recorder:
+    """What a run recorded, in chunks, made into the result's columns at the end: the step
+    points, the interpolants (if kept), where each segment starts, the transitions. With an
+    ``observe`` hook, each segment is also handed over whole as soon as it is done."""
+
+    def __init__(self, n_x: int, rows: int, keep: bool, observe, modes):
+        self.n_x, self.rows, self.keep = n_x, rows, keep
+        self.observe, self.modes = observe, modes
+        self.times: list[np.ndarray] = []
+        self.points: list[np.ndarray] = []
+        self.intervals: list[tuple] = []
+        self.starts: list[int] = []  # the first point and interpolant of each segment
+        self.first: list[int] = []
+        self.n_points = self.n_intervals = 0
+        self.open: list[tuple] = []  # the open segment's chunks, for observe
+        self.tr_t: list[np.ndarray] = []
+        self.tr_i: list[np.ndarray] = []
+        self.tr_x: list[np.ndarray] = []
+        self.n_trx = 0
+
+    # -- segments -------------------------------------------------------------------------
+    def start(self) -> None:
+        """A new segment starts."""
+        self.close()
+        self.starts.append(self.n_points)
+        self.first.append(self.n_intervals)
+
+    def add(self, t: np.ndarray, y: np.ndarray, iv: tuple | None) -> None:
+        """Step points of the open segment, and their interpolants."""
+        self.times.append(t)
+        self.points.append(y)
+        self.n_points += len(t)
+        if iv is not None and self.keep:
+            self.intervals.append(iv)
+            self.n_intervals += len(iv[0])
+        if self.observe is not None:
+            self.open.append((t, y, iv))
+
+    def close(self) -> None:
+        """The open segment is done: hand it to ``observe`` (with its dense output)."""
+        if not self.open:
+            return
+        chunks, self.open = self.open, []
+        t = np.concatenate([c[0] for c in chunks])
+        if len(t) < 2 or not t[-1] > t[0]:
+            return
+        y = np.concatenate([c[1] for c in chunks])
+        iv = _join([c[2] for c in chunks if c[2] is not None], self.rows, self.n_x)
+        dense = Trajectory(range(self.n_x), t, y, [0], Interpolants(*iv), [0]).pieces[0].sol
+        self.observe(Piece(self.modes(t[0]), t, y.T, dense))
+
+    # -- what the compiled loop recorded ------------------------------------------------------
+    def flush(self, A: dict, native: bool, final: bool = False) -> None:
+        """Take the records of a call of the loop (``A``: the run's arrays) and empty
+        them: copies, unless the loop will not write them again (``final``)."""
+        I = A["I"]  # noqa: E741
+        take = (lambda a: a) if final else np.copy
+        n_tr = I[S.I_NTR]
+        if n_tr:
+            rows = take(A["tr_i"][:n_tr])
+            rows[:, S.TR_OFFSET] += self.n_trx
+            self.tr_t.append(take(A["tr_t"][:n_tr]))
+            self.tr_i.append(rows)
+            self.tr_x.append(take(A["tr_x"][: I[S.I_NTRX]]))
+            self.n_trx += I[S.I_NTRX]
+        I[S.I_NTR] = I[S.I_NTRX] = 0
+        if not native:
+            return
+        n_pt, n_iv, n_sg = int(I[S.I_NPT]), int(I[S.I_NIV]), int(I[S.I_NSG])
+        I[S.I_NPT] = I[S.I_NIV] = I[S.I_NSG] = 0
+        times, points = take(A["pt_t"][:n_pt]), take(A["pt_y"][:n_pt])
+        iv = None
+        if n_iv:
+            iv = tuple(take(A[name][:n_iv]) for name in ("iv_k", "iv_s", "iv_y", "iv_c"))
+        cuts = A["sg"][:n_sg].tolist()
+        if self.observe is None:  # the chunk at once; the segments start where the loop says
+            for a, c in cuts:
+                self.close()
+                self.starts.append(self.n_points + a)
+                self.first.append(self.n_intervals + c)
+            self.add(times, points, iv)
+            return
+        bounds = [(0, 0), *((a, c) for a, c in cuts), (n_pt, n_iv)]
+        for k in range(len(bounds) - 1):  # segment by segment, for observe
+            if k:
+                self.start()
+            (a, c), (b, d) = bounds[k], bounds[k + 1]
+            if b > a:
+                part = None if iv is None or d <= c else tuple(v[c:d] for v in iv)
+                self.add(times[a:b], points[a:b], part)
+
+    def transitions(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if not self.tr_t:
+            return np.empty(0), np.empty((0, 6), dtype=np.int64), np.empty(0)
+        if len(self.tr_t) > 1:  # join them once
+            self.tr_t = [np.concatenate(self.tr_t)]
+            self.tr_i = [np.concatenate(self.tr_i)]
+            self.tr_x = [np.concatenate(self.tr_x)]
+        return self.tr_t[0], self.tr_i[0], self.tr_x[0]
+
+    def trajectory(self, states, modes) -> Trajectory:
+        self.close()
+        times = _joined(self.times, np.empty(0))
+        points = _joined(self.points, np.empty((0, self.n_x)))
+        interpolants = (
+            Interpolants(*_join(self.intervals, self.rows, self.n_x)) if self.keep else None
+        )
+        return Trajectory(states, times, points, self.starts, interpolants, self.first, modes)
+
+
+def _joined(chunks: list[np.ndarray], empty: np.ndarray) -> np.ndarray:
+    """The chunks as one array (the chunk itself if there is one)."""
+    if len(chunks) == 1:
+        return chunks[0]
+    return np.concatenate(chunks) if chunks else empty
+
+
+def _join(chunks: list[tuple], rows: int, n_x: int) -> tuple:
+    """Interpolant chunks ``(kinds, spans, y_old, coef)`` into one, coefficients padded to
+    ``rows``."""
+    if not chunks:
+        return (
+            np.empty((0, 2), dtype=np.int64),
+            np.empty((0, 3)),
+            np.empty((0, n_x)),
+            np.empty((0, rows, n_x)),
+        )
+    if len(chunks) == 1 and chunks[0][3].shape[1] == rows:
+        return chunks[0]
+    kinds = np.concatenate([c[0] for c in chunks])
+    spans = np.concatenate([c[1] for c in chunks])
+    y_old = np.concatenate([c[2] for c in chunks])
+    if all(c[3].shape[1] == rows for c in chunks):
+        return kinds, spans, y_old, np.concatenate([c[3] for c in chunks])
+    coef = np.zeros((len(kinds), rows, n_x))
+    start = 0
+    for c in chunks:
+        coef[start : start + len(c[0]), : c[3].shape[1]] = c[3]
+        start += len(c[0])
+    return kinds, spans, y_old, coef
 
 
 class _Run:
-    """The state of one simulation while it runs."""
+    """One simulation: the model's layout, the run's arrays, and the driver of the loop."""
 
     def __init__(self, automaton, t_start, t_end, parameters, initial_state, initial_mode, options):
-        if automaton.inputs:
-            raise ModelError(
-                f"automaton {automaton.name!r} has inputs ({', '.join(automaton.inputs)}) that "
-                "nothing drives; connect it in a port graph before simulating it"
-            )
-        if not automaton.states:
-            raise ModelError(f"automaton {automaton.name!r} has no states to integrate")
+        self.clock = time.perf_counter()
+        compiled_before = _compile_clock()
         self.automaton = automaton
-        self.compiled = compile_automaton(automaton)
+        self.layout: Layout = layout_of(automaton)
         self.options = options
         self.t_start, self.t_end = t_start, t_end
-        values = _values(automaton.parameters, automaton.parameters, parameters, "parameter")
-        self.p = tuple(float(v) for v in values)  # Python floats: faster in the kernels
-        self.p_array = np.array(self.p, dtype=float)  # for the compiled backend
-        self._kernel = None  # its kernel, once found
-        given = dict(zip(automaton.parameters, self.p))
-        if not automaton.constraints_hold(given):  # compiled; the slow check says which fails
-            automaton.check_parameter_values(given)
-        self.x0 = _values(automaton.states, automaton.initial_state, initial_state, "state")
+        self.values = _values(automaton.parameters, automaton.parameters, parameters, "parameter")
+        if not automaton.constraints_hold(self.values):  # compiled; the slow check says which
+            automaton.check_parameter_values(self.values)
+        self.p = self.layout.parameters(self.values)
+        states = _values(automaton.states, automaton.initial_state, initial_state, "state")
+        self.x0 = np.array([states[s] for s in automaton.states])
         mode = automaton.initial_mode if initial_mode is None else initial_mode
-        automaton.mode(mode)  # raises ModelError for an unknown mode
-        self.mode0 = mode
-        self.counters = Counters()
-        self.pieces: list[Piece] = []
-        self.segments: list[Segment] = []
+        self.m0 = self.layout.mode_vector(mode)
+        self.native = options.backend == "compiled"
+        self.rows = dense.ROWS[options.method]
+        code = COMPILED_METHODS.index(options.method) if self.native else 0
+        sf, si = S.settings(options, t_end, code, self.native, self.layout)
+        self.model, self.M = S.model(self.layout, self.p)
+        self.run, self.A = S.run(self.layout, self.model, options, self.rows, sf, si)
+        self.A["x"][:] = self.x0
+        self.A["m"][:] = self.m0
+        self.A["F"][S.F_T] = t_start
+        self.A["I"][S.I_PHASE] = S.P_ENTER
         self.observe: Callable[[Piece], None] | None = None
-        self.limits = EventLimits(options.max_events, options.max_event_rate, options.rate_window)
-        self._open: tuple[Hashable, float, np.ndarray] | None = None
-        self._compile_before = self.compiled.compile_seconds
-        self._wall = time.perf_counter()
+        self.message = ""
+        self.compile_s = _compile_clock() - compiled_before
 
-    # -- bookkeeping -------------------------------------------------------------------------
-    def open_segment(self, mode: Hashable, t: float, x: np.ndarray) -> None:
-        self._open = (mode, t, np.array(x, dtype=float))
+    # -- the loop -------------------------------------------------------------------------
+    def execute(self) -> Result:
+        """Run to the end.
 
-    def close_segment(self, t: float, x: np.ndarray, edge: str | None) -> None:
-        mode, t0, x0 = self._open
-        label = self.automaton.mode_label(mode)
-        self.segments.append(Segment(mode, label, t0, t, x0, np.array(x, dtype=float), edge))
-        self._open = None
+        Raises
+        ------
+        SimulationStopped
+            With the partial result, if the run stops early.
+        """
+        self.recorder = _Recorder(
+            len(self.x0), self.rows, self.options.dense, self.observe, self._mode_at
+        )
+        record_intervals = self.options.dense or self.observe is not None
+        self.A["si"][S.SI_DENSE] = int(record_intervals)
+        self.calls = 0
+        while True:
+            if not self.calls:
+                with ready(self.native) as seconds:
+                    code = advance(self.run)
+                self.compile_s += seconds[0]
+            else:
+                code = advance(self.run)
+            self.calls += 1
+            self.recorder.flush(self.A, self.native, code in (S.FINISHED, S.STOPPED))
+            if code == S.NEED_SEGMENT:
+                self.segment(record_intervals)
+            elif code == S.FINISHED:
+                return self.result("completed", "")
+            elif code == S.STOPPED:
+                raise self.stopped()
 
-    def result(self, status: str, message: str, t: float, x: np.ndarray, mode) -> Result:
-        if self._open is not None:
-            self.close_segment(t, x, None)
-        compile_s = self.compiled.compile_seconds - self._compile_before
-        wall = time.perf_counter() - self._wall
-        names = self.automaton.parameters
+    def segment(self, keep_intervals: bool) -> None:
+        """Integrate one segment with scipy's solver (the scipy backend; see the contract in
+        :mod:`hybridrill.engine.loop`)."""
+        A, opts = self.A, self.options
+        F, I = A["F"], A["I"]  # noqa: E741
+        t0, y0 = float(F[S.F_T]), A["x"].copy()
+        fun = partial(flow_at, self.run)
+        solver = _SOLVERS[opts.method](
+            fun, t0, y0, self.t_end, rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step
+        )
+        record = self.recorder
+        record.start()
+        times, points, intervals = [t0], [y0], []
+        n = len(y0)
+        while True:
+            message = solver.step()
+            if solver.status == "failed":
+                self.message = message or ""
+                I[S.I_FAILED] = 1
+                I[S.I_PHASE] = S.P_AFTER
+                break
+            kind, rows, t_ref, h, y_old, coef = _interpolant(solver, n)
+            coef = np.ascontiguousarray(coef, dtype=float)
+            found = step_events(
+                self.run,
+                float(solver.t_old),
+                float(solver.t),
+                np.ascontiguousarray(solver.y),
+                int(kind),
+                int(rows),
+                float(t_ref),
+                float(h),
+                np.ascontiguousarray(y_old, dtype=float),
+                coef,
+            )
+            t_point = float(F[S.F_T])
+            if t_point > solver.t_old:
+                times.append(t_point)
+                points.append(A["x"].copy())
+                if keep_intervals:
+                    padded = np.zeros((self.rows, n))
+                    padded[:rows] = coef
+                    intervals.append((kind, rows, solver.t_old, t_ref, h, np.array(y_old), padded))
+            if found:
+                break
+        I[S.I_RHS] += solver.nfev
+        iv = None
+        if intervals:
+            iv = (
+                np.array([c[:2] for c in intervals], dtype=np.int64),
+                np.array([c[2:5] for c in intervals], dtype=float),
+                np.array([c[5] for c in intervals]),
+                np.array([c[6] for c in intervals]),
+            )
+        record.add(np.array(times), np.array(points), iv)
+
+    # -- the mode vector as the run goes (for observe) -----------------------------------------
+    def _mode_at(self, t: float) -> Hashable:
+        times, table, _ = self.recorder.transitions()
+        vector = self.m0.copy()
+        for q in range(len(times)):
+            if times[q] > t:
+                break
+            vector[table[q, S.TR_INST]] = table[q, S.TR_TARGET]
+        return self.layout.mode_key(vector)
+
+    # -- the result -----------------------------------------------------------------------
+    def result(self, status: str, message: str) -> Result:
+        A = self.A
+        F, I = A["F"], A["I"]  # noqa: E741
+        automaton = self.automaton
+        t_final = float(F[S.F_T])
+        x_final = A["x"].copy()
+        times, table, local = self.recorder.transitions()
+        trace_ref: list[ModeTrace] = []
+        trajectory = self.recorder.trajectory(automaton.states, lambda t: trace_ref[0].mode_at(t))
+        inst = self.layout.inst
+        history = StateHistory(
+            self.x0,
+            x_final,
+            trajectory.segment_ends,
+            trajectory.segment_end_state,
+            inst[:, 1].tolist(),
+            inst[:, 2].tolist(),
+        )
+        trace = ModeTrace(self.layout, self.t_start, t_final, self.m0, times, table, local, history)
+        trace_ref.append(trace)
+        counters = Counters(
+            n_rhs=int(I[S.I_RHS]),
+            n_steps=int(I[S.I_STEPS]),
+            n_segments=int(I[S.I_SEGS]),
+            n_transitions=int(I[S.I_TRANS]),
+            n_crossings=int(I[S.I_CROSS]),
+            n_calls=self.calls,
+        )
+        wall = time.perf_counter() - self.clock
         return Result(
-            automaton=self.automaton,
-            parameters=dict(zip(names, self.p)),
+            automaton=automaton,
+            parameters=dict(self.values),
             t_start=self.t_start,
             t_end=self.t_end,
-            t_final=float(t),
+            t_final=t_final,
             status=status,
             message=message,
-            trace=ModeTrace(self.segments),
-            trajectory=Trajectory(self.pieces, self.automaton.states),
-            final_state=dict(zip(self.automaton.states, map(float, x))),
-            final_mode=mode,
-            counters=self.counters,
-            timing={"compile_s": compile_s, "simulate_s": max(wall - compile_s, 0.0)},
+            trace=trace,
+            trajectory=trajectory,
+            final_state=dict(zip(automaton.states, x_final.tolist())),
+            final_mode=self.layout.mode_key(A["m"]),
+            counters=counters,
+            timing={"compile_s": self.compile_s, "simulate_s": max(wall - self.compile_s, 0.0)},
         )
 
-    def stop(self, error: type[SimulationStopped], message: str, t, x, mode):
-        return error(message, self.result(error.status, message, t, x, mode))
+    def describe(self, modes=None) -> str:
+        key = self.layout.mode_key(self.A["m"] if modes is None else modes)
+        return mode_text(self.automaton.mode_label(key))
 
-    def describe(self, mode: Hashable) -> str:
-        return mode_text(self.automaton.mode_label(mode))
+    def stopped(self) -> SimulationStopped:
+        """The exception of a run that stopped, with its diagnosis and partial result."""
+        error, message = _diagnose(self)
+        return error(message, self.result(error.status, message))
 
-    def count_event(self, t: float, what: str, mode, x: np.ndarray, rate: bool = True) -> None:
-        """Check the event limits (:class:`~hybridrill.guards.zeno.EventLimits`) after one."""
-        diagnosis = self.limits.check(t, what, self.counters.n_events, rate)
-        if diagnosis is not None:
-            raise self.stop(ZenoError, diagnosis, t, x, mode)
 
-    # -- invariants ----------------------------------------------------------------------------
-    def check_invariant(self, cm: CompiledMode, t: float, x: np.ndarray, when: str, mode) -> None:
-        if not self.options.check_invariants or cm.invariant is None:
-            return
-        if not cm.invariant(t, x, self.p, self.options.guard_tol):
-            raise self.stop(
-                SolverError,
-                f"the state {when} mode {self.describe(mode)!r} at t = {t:.12g} outside its "
-                f"invariant {cm.invariant_text}; the mode's guards do not cover its boundary",
-                t,
-                x,
-                mode,
-            )
+def _compile_clock() -> float:
+    from .kernels.cache import compile_seconds
 
-    # -- discrete steps ------------------------------------------------------------------------
-    def enter(
-        self,
-        mode: Hashable,
-        t: float,
-        x: np.ndarray,
-        skip: frozenset[int] = frozenset(),
-        forced: Mapping[int, float] | None = None,
-    ):
-        """Re-check the guards at entry and take edges until none fires (the cascade).
+    return compile_seconds()
 
-        The guards are evaluated with the branches the mode's discontinuity surfaces take at
-        the entry state, as the next segment will see them. ``skip``: guards of the current
-        mode not to fire (those that just left a band around their surface, which is not a
-        crossing); ``forced``: branches of surfaces whose sliding motion just ended on a side.
-        A mode whose flow slides along surfaces is entered in its sliding variant. The edges of
-        one cascade count once in the event-rate test (they happen at one instant); the cascade
-        itself is bounded by ``max_cascade``.
 
-        Returns
-        -------
-        mode, x, compiled mode, branches, and the mode's guards there (a ``GuardProbe``)
-        """
-        tol = self.options.guard_tol
-        for taken in range(self.options.max_cascade + 1):
-            cm = self.compiled.mode(mode)
-            sigma, sliding = initial_branches(cm, t, x, self.p, tol, forced)
-            chatters = False
-            if sliding:
-                try:
-                    cm = self.compiled.mode(mode, sliding)
-                except NotSlidable:  # unless an edge leaves the mode at once
-                    chatters = True
-            probe = GuardProbe(cm, t, x, self.p, sigma, tol)
-            fired = [
-                g
-                for g, value, delta in zip(cm.guards, probe.values, probe.deltas)
-                if g.index not in skip
-                and fires_at_entry(value, delta, g.direction)
-                and g.enabled(t, x, self.p)
-            ]
-            if not fired and cm.invariant is not None:
-                fired = self.leaving(cm, t, x, sigma, skip, probe)
-            if not fired:
-                if chatters:
-                    raise self.chattering(cm, min(sliding), t, x, mode)
-                self.check_invariant(cm, t, x, "entered", mode)
-                return mode, x, cm, sigma, probe
-            if taken == self.options.max_cascade:
-                break
-            mode, x = self.take(_best(fired), t, x, mode, instant=False)
-            skip, forced = frozenset(), None
-        chain = ", ".join(s.edge for s in self.segments[-6:])
-        raise self.stop(
+def _diagnose(run: _Run) -> tuple[type[SimulationStopped], str]:
+    """Why the run stopped, in words (from the loop's stop code)."""
+    A, layout, opts = run.A, run.layout, run.options
+    F, I = A["F"], A["I"]  # noqa: E741
+    reason, i, j = int(I[S.I_STOP]), int(I[S.I_STOP_I]), int(I[S.I_STOP_J])
+    t = float(F[S.F_STOP_T])
+    where = run.describe()
+    if reason == S.STOP_EVENTS:
+        return (
             ZenoError,
+            f"more than {opts.max_events} events (max_events); the last at t = {t:.12g}",
+        )
+    if reason == S.STOP_RATE:
+        window = opts.rate_window
+        first = t - float(F[S.F_SPAN])
+        names = ", ".join(f"{w} ({n}x)" for w, n in _cycling(run).most_common(4))
+        return ZenoError, (
+            f"Zeno behaviour: {window} events within {F[S.F_SPAN]:.3g} time units (limit "
+            f"{opts.max_event_rate:g} per unit time) from t = {first:.12g} to t = {t:.12g}; "
+            f"cycling: {names}"
+        )
+    if reason == S.STOP_CASCADE:
+        times, table, _ = run.recorder.transitions()
+        chain = ", ".join(layout.edge_label(*row[:3]) for row in table[-6:].tolist())
+        return ZenoError, (
             f"an instantaneous cascade of edges at t = {t:.12g} did not settle after "
-            f"{self.options.max_cascade} edges (max_cascade); the last: {chain}",
-            t,
-            x,
-            mode,
+            f"{opts.max_cascade} edges (max_cascade); the last: {chain}"
         )
-
-    def leaving(self, cm: CompiledMode, t: float, x, sigma, skip, probe: GuardProbe) -> list:
-        """The edges whose guards are on their surface and move at once to their firing side
-        *out of the mode's invariant*: the state is on the boundary of its mode and leaving it.
-
-        Leaving a surface towards the firing side is otherwise not a crossing (see
-        :mod:`hybridrill.guards.events`); here it must fire, or the state would leave the mode
-        without an edge. The test looks a moment ahead, ``h`` such that the guard moves by
-        ``10*delta``, along the flow.
-        """
-        tol, p = self.options.guard_tol, self.p
-        leaving = []
-        for g, value, delta in zip(cm.guards, probe.values, probe.deltas):
-            if g.index in skip or g.direction == 0 or abs(value) > delta:
-                continue
-            rate = cm.lie_derivative("guard", g.index)(t, x, p, sigma)
-            if rate != 0:
-                h = 10 * delta / abs(rate)
-            else:
-                second = cm.lie_derivative("guard", g.index, order=2)(t, x, p, sigma)
-                if second == 0:
-                    continue
-                rate, h = second, (20 * delta / abs(second)) ** 0.5
-            if rate * g.direction <= 0 or not g.enabled(t, x, p):
-                continue
-            ahead = x + h * np.asarray(cm.flow(t, x, p, sigma), dtype=float)
-            if not cm.invariant(t + h, ahead, p, tol):
-                leaving.append(g)
-        return leaving
-
-    def chattering(self, cm: CompiledMode, surface: int, t: float, x, mode) -> ChatteringError:
-        return self.stop(
-            ChatteringError,
-            f"chattering in mode {self.describe(mode)!r} at t = {t:.12g}: the flow pushes "
-            f"the state onto the surface of {cm.surfaces[surface].origin} from both sides, and "
-            "it is not affine in that branch, so the sliding motion along it is not defined; "
-            "model the motion on the surface as a mode of its own, e.g. a stick mode",
-            t,
-            x,
-            mode,
+    if reason == S.STOP_CHATTERING:
+        origin = layout.kernel(i).origins[int(A["m"][i])][j]
+        return ChatteringError, (
+            f"chattering in mode {where!r} at t = {t:.12g}: the flow pushes the state onto the "
+            f"surface of {origin} from both sides, and it is not affine in that branch, so the "
+            "sliding motion along it is not defined; model the motion on the surface as a mode "
+            "of its own, e.g. a stick mode"
         )
+    if reason in (S.STOP_ENTERED, S.STOP_LEFT, S.STOP_ENDED):
+        when = {S.STOP_ENTERED: "entered", S.STOP_LEFT: "left", S.STOP_ENDED: "ended in"}[reason]
+        invariant = layout.part(i).modes[layout.mode_name(i, j)].invariant
+        from .symbolic import condition_text
 
-    def take(self, guard, t: float, x: np.ndarray, mode, instant: bool = True):
-        """Take the edge of ``guard`` at ``(t, x)``; ``instant``: count it in the rate test."""
-        if guard.reset is not None:
-            after = np.array(guard.reset(t, x, self.p), dtype=float)
-            if not np.all(np.isfinite(after)):
-                raise self.stop(
-                    SolverError,
-                    f"the reset of edge {guard.edge.label!r} at t = {t:.12g} gives a non-finite "
-                    f"state ({dict(zip(self.automaton.states, after.tolist()))}); the run is "
-                    "kept up to the state before it",
-                    t,
-                    x,
-                    mode,
-                )
-            x_after = after
+        return SolverError, (
+            f"the state {when} mode {where!r} at t = {t:.12g} outside its invariant "
+            f"{condition_text(invariant)}; the mode's guards do not cover its boundary"
+        )
+    if reason == S.STOP_RESET:
+        label = layout.edge_label(i, int(A["m"][i]), j)
+        kernel = layout.kernel(i)
+        xo, nx = layout.inst[i, 1], layout.inst[i, 2]
+        after = run.M["after"][xo : xo + nx].tolist()
+        names = [s if layout.single else f"{layout.names[i]}.{s}" for s in kernel.states]
+        return SolverError, (
+            f"the reset of edge {label!r} at t = {t:.12g} gives a non-finite state "
+            f"({dict(zip(names, after))}); the run is kept up to the state before it"
+        )
+    if reason == S.STOP_SOLVER:
+        bad = float(A["bad"][0])
+        if not math.isnan(bad):
+            cause = f"the flow is not finite (NaN or infinite) from t = {bad:.12g} on"
         else:
-            x_after = x
-        self.close_segment(t, x, guard.edge.label)
-        self.counters.n_transitions += 1
-        self.open_segment(guard.target, t, x_after)
-        self._where = (t, x_after, guard.target)
-        self.count_event(t, guard.edge.label, guard.target, x_after, rate=instant)
-        return guard.target, x_after
-
-    # -- one segment ---------------------------------------------------------------------------
-    def integrate(self, cm: CompiledMode, mode, t0: float, x0: np.ndarray, sigma, probe):
-        """Integrate one segment of ``mode`` from ``(t0, x0)`` with branches ``sigma`` (and
-        its guards there, ``probe``) to its first event or the end."""
-        opts, p = self.options, self.p
-        kernel = self.kernel(cm, mode)
-        events = segment_events(
-            cm, t0, x0, p, sigma, opts.guard_tol, functions=kernel is None, probe=probe
+            cause = run.message or "Required step size is less than spacing between numbers."
+        return SolverError, (
+            f"the integrator ({opts.method}) failed in mode {where!r} at t = {t:.12g}: "
+            f"{cause}; the run is kept up to there"
         )
-
-        def solve(fun):
-            return solve_ivp(
-                fun,
-                (t0, self.t_end),
-                x0,
-                method=opts.method,
-                events=[e.function for e in events] or None,
-                dense_output=True,  # event verification needs it; dropped if dense=False
-                rtol=opts.rtol,
-                atol=opts.atol,
-                max_step=opts.max_step,
-            )
-
-        failures: list[tuple[float, Exception]] = []
-        if kernel is not None:
-            sol = kernel.segment(
-                cm,
-                t0,
-                x0,
-                self.t_end,
-                self.p_array,
-                sigma,
-                events,
-                opts.rtol,
-                opts.atol,
-                opts.max_step,
-                opts.method,
-            )
+    if reason == S.STOP_NOT_FINITE:
+        mode = int(A["m"][i])
+        what = layout.kernel(i).origins[mode]
+        n_edges = int(layout.kernel(i).modes[mode, 0])
+        if j < n_edges:
+            name = f"the guard of edge {layout.edge_label(i, mode, j)!r}"
         else:
-            try:
-                sol = solve(bind(cm.flow, p, sigma))
-            except (ArithmeticError, ValueError) as exc:
-                sol = self.guarded(solve, cm, sigma, failures, exc, t0, x0, mode)
-        if sol.status == -1:
-            self.keep(sol.t, sol.y, sol.sol, mode, sol.nfev)
-            t, x = float(sol.t[-1]), sol.y[:, -1]
-            reason = sol.message
-            if failures:
-                when, error = failures[0]
-                reason = (
-                    f"the flow could not be evaluated from t = {when:.12g} on "
-                    f"({type(error).__name__}: {error})"
-                )
-            raise self.stop(
-                SolverError,
-                f"the integrator ({opts.method}) failed in mode {self.describe(mode)!r} at "
-                f"t = {t:.12g}: {reason}; the run is kept up to there",
-                t,
-                x,
-                mode,
-            )
-        return self.outcome(sol, events, mode), events
-
-    def table(self, mode):
-        """The compiled backend's kernel whose table holds ``mode`` (``None`` on scipy's)."""
-        if self.options.backend != "compiled":
-            return None
-        found = self._kernel
-        if found is None or mode not in found.index:
-            from .compiled import kernel  # numba is optional
-
-            found = self._kernel = kernel(self.compiled, mode)
-        return found if mode in found.index else None
-
-    def kernel(self, cm: CompiledMode, mode):
-        """The compiled kernel for a segment of ``cm``, or ``None`` for scipy."""
-        found = self.table(mode)
-        return found if found is not None and found.supports(cm) else None
-
-    def outcome(self, sol, events: list[SegmentEvent], mode) -> _Outcome:
-        """Keep the segment, up to a crossing hidden inside a step if there is one."""
-        located = getattr(sol, "located", None)  # a compiled segment knows it
-        if located is None:
-            located = [k for k, te in enumerate(sol.t_events) if len(te)] if sol.t_events else []
-        t, y = sol.t, sol.y
-        hidden = self.hidden(sol, events, located)
-        if hidden is not None:
-            t_cross, k = hidden
-            keep = int(np.searchsorted(t, t_cross, side="left"))
-            t = np.append(t[:keep], t_cross)
-            y = np.column_stack([y[:, :keep], sol.sol(t_cross)])
-            located = [k]
-        self.keep(t, y, sol.sol, mode, sol.nfev)
-        last = len(t) - 1
-        before = max(last - 1, 0)
-        return _Outcome(
-            finished=sol.status == 0 and hidden is None,
-            t=float(t[last]),
-            x=np.array(y[:, last]),
-            t_prev=float(t[before]),
-            x_prev=y[:, before],
-            located=located,
-            ends=getattr(sol, "ends", None),
+            name = f"the surface {what[j - n_edges]}"
+        return SolverError, (
+            f"{name} in mode {where!r} is not finite (NaN or infinite) at t = {t:.12g}; the "
+            "run is kept up to there"
         )
-
-    def hidden(self, sol, events: list[SegmentEvent], located) -> tuple[float, int] | None:
-        """The earliest crossing that scipy's end-point test missed, as ``(t, event index)``:
-        one hidden inside a step (:func:`~hybridrill.guards.verify.hidden_crossing`), or one
-        before the event scipy stopped at, in that event's step
-        (:func:`~hybridrill.guards.verify.unseen_crossing`)."""
-        if hasattr(sol, "hidden"):  # a compiled segment: the kernel looked already
-            return sol.hidden
-        found = None
-        columns = list(zip(sol.t, sol.y.T))
-        for k, event in enumerate(events):
-            if event.rate is None:
-                continue
-            values = np.array([event.function(t, x) for t, x in columns])
-            rates = np.array([event.rate(t, x) for t, x in columns])
-            along = _along(event.function, sol.sol)
-            candidates = [
-                hidden_crossing(sol.t, values, rates, along, event.direction, event.delta)
-            ]
-            if k not in located:
-                candidates.append(
-                    unseen_crossing(sol.t, values, along, event.direction, event.delta)
-                )
-            for when in candidates:
-                if when is not None and (found is None or when < found[0]):
-                    found = (when, k)
-        return found
-
-    def guarded(self, solve, cm: CompiledMode, sigma, failures, exc, t0, x0, mode):
-        """Integrate the segment again with a flow that returns NaN where it raises.
-
-        A flow raises when a trial step reaches states where it is not defined (``exp``
-        overflowing far past a guard, ``log`` of a negative number). With NaN instead, the
-        integrator rejects such steps and shrinks them, as it does for any failed step: the
-        segment then ends at its event as usual, or, if the flow really cannot go on, the
-        integrator fails at its last good step and the run is kept up to there.
-        """
-        p, flow = self.p, cm.flow
-
-        def flow_or_nan(t, y):
-            try:
-                return flow(t, y, p, sigma)
-            except (ArithmeticError, ValueError) as error:
-                failures.append((t, error))
-                return [math.nan] * len(y)
-
-        try:
-            return solve(flow_or_nan)
-        except (ArithmeticError, ValueError) as again:  # an event function raised
-            raise self.stop(
-                SolverError,
-                f"evaluating a guard or surface of mode {self.describe(mode)!r} failed in the "
-                f"segment that starts at t = {t0:.12g}: {type(again).__name__}: {again}",
-                t0,
-                x0,
-                mode,
-            ) from None
-
-    def keep(self, t: np.ndarray, y: np.ndarray, dense, mode, nfev: int) -> None:
-        """Count a segment's work and keep its steps (and ``dense`` output if wanted)."""
-        self.counters.n_segments += 1
-        self.counters.n_rhs += int(nfev)
-        self.counters.n_steps += max(len(t) - 1, 0)
-        if len(t) > 1:
-            piece = Piece(mode, t, y, dense)
-            if self.observe is not None:
-                self.observe(piece)
-            self.pieces.append(piece if self.options.dense else Piece(mode, t, y, None))
-
-    def crossings(self, outcome: _Outcome, events: list[SegmentEvent]) -> list[SegmentEvent]:
-        """The events that happened at the instant the segment stopped."""
-        happened = []
-        for k, event in enumerate(events):
-            if k in outcome.located:
-                happened.append(event)
-            elif not event.band and outcome.t_prev < outcome.t:
-                if outcome.ends is not None:  # computed by the compiled kernel
-                    before, now = outcome.ends[0][k], outcome.ends[1][k]
-                else:
-                    before = event.function(outcome.t_prev, outcome.x_prev)
-                    now = event.function(outcome.t, outcome.x)
-                if crossed(before, now, event.delta, event.direction):
-                    happened.append(event)
-        return happened
-
-    # -- the loop ------------------------------------------------------------------------------
-    def execute(self, first=None) -> Result:
-        """Run to the end; ``first``: the record of the compiled event loop from the start, if
-        it ran already (:func:`simulate_many`)."""
-        t, x, mode = self.t_start, self.x0, self.mode0
-        self.open_segment(mode, t, x)
-        try:
-            return self.loop(t, x, mode, first)
-        except ModelError:
-            raise
-        except (ArithmeticError, ValueError) as exc:  # a reset, guard or invariant raised
-            t, x, mode = self._where
-            raise self.stop(
-                SolverError,
-                f"evaluating a reset, guard or invariant of mode {self.describe(mode)!r} failed "
-                f"at t = {t:.12g}: {type(exc).__name__}: {exc}",
-                t,
-                x,
-                mode,
-            ) from None
-
-    def loop(self, t: float, x: np.ndarray, mode, first=None) -> Result:
-        """Events until the end: on the compiled backend in its event loop, which hands back
-        to :meth:`step` for one event whenever it meets something unusual."""
-        skip, forced = frozenset(), None
-        while True:
-            if first is not None:  # the loop ran already, in a batch
-                record, first = self.absorb(first), None
-            else:
-                record = self.fast(mode, t, x, skip, forced)
-            if record is not None:
-                mode, t, x, skip, forced = record
-                if record.finished:
-                    return self.result("completed", "", t, x, mode)
-                if record.paused:  # it kept its records; it goes on from where it stopped
-                    continue
-            pending = self.step(mode, t, x, skip, forced)
-            mode, t, x, skip, forced = pending[1:]
-            if pending[0]:
-                return self.result("completed", "", t, x, mode)
-
-    def step(self, mode, t: float, x: np.ndarray, skip, forced):
-        """One event in Python: enter ``mode`` at ``(t, x)`` (see :meth:`enter`), integrate
-        the next segment and take what ends it.
-
-        Returns
-        -------
-        tuple
-            ``(finished, mode, t, x, skip, forced)``: where the run ended, or the next mode to
-            enter and how.
-        """
-        self._where = (t, x, mode)
-        mode, x, cm, sigma, probe = self.enter(mode, t, x, skip, forced)
-        skip, forced = frozenset(), None
-        finished = not t < self.t_end
-        if not finished:
-            outcome, events = self.integrate(cm, mode, t, x, sigma, probe)
-            t, x = outcome.t, outcome.x
-            self._where = (t, x, mode)
-            finished = outcome.finished
-        if finished:
-            self.check_invariant(cm, t, x, "ended in", mode)
-            return True, mode, t, x, skip, forced
-        happened = self.crossings(outcome, events)
-        edges = [
-            cm.guards[e.index]
-            for e in happened
-            if e.kind == "edge" and not e.band and cm.guards[e.index].enabled(t, x, self.p)
-        ]
-        self.check_invariant(cm, t, x, "left", mode)
-        if edges:
-            mode, x = self.take(_best(edges), t, x, mode)
-        else:
-            self.counters.n_crossings += sum(
-                e.kind in ("surface", "slide") and not e.band for e in happened
-            )
-            self.count_event(t, _restart(cm, happened), mode, x)
-            skip = frozenset(e.index for e in happened if e.band and e.kind == "edge")
-            forced = {e.index: float(e.direction) for e in happened if e.kind == "slide"}
-        # a new mode, or new branches of the same one: guards may now be past their surface
-        return False, mode, t, x, skip, forced
-
-    def fast(self, mode, t: float, x: np.ndarray, skip, forced):
-        """Run the compiled event loop from the checkpoint ``(mode, t, x, skip, forced)``, and
-        keep what it did; ``None`` if this run has no loop for ``mode``.
-
-        Returns
-        -------
-        LoopRecord or None
-            Its ``mode, t, x, skip, forced`` (iterable in that order): where the run ended, or
-            the checkpoint to go on from in Python.
-        """
-        kernel = self.table(mode)
-        if kernel is None or not kernel.loops:
-            return None
-        recent = [when for when, _ in self.limits.recent]
-        record = kernel.run(
-            mode,
-            t,
-            x,
-            skip,
-            forced,
-            self.t_end,
-            self.p_array,
-            self.options,
-            self.counters.n_events,
-            recent,
-        )
-        return self.absorb(record)
-
-    def absorb(self, record):
-        """Keep what a call of the compiled event loop did (its ``LoopRecord``): the pieces,
-        the edges taken, the counters and the event window; returns ``record``."""
-        for piece_mode, times, states, dense, nfev in record.pieces:
-            self.keep(times, states, dense, piece_mode, nfev)
-        for when, guard, before, after in record.edges:
-            self.close_segment(when, before, guard.edge.label)
-            self.open_segment(guard.target, when, after)
-        self.counters.n_transitions += record.n_transitions
-        self.counters.n_crossings += record.n_crossings
-        self.limits.recent.extend(record.window_events(self.limits.window))
-        return record
+    raise AssertionError(f"unknown stop reason {reason}")  # pragma: no cover
 
 
-def _along(function, dense):
-    """``function(t, x(t))`` along a segment's dense output ``x``."""
-    return lambda t: function(t, dense(t))
+def _cycling(run: _Run):
+    """The events of the rate window at the stop, by name."""
+    from collections import Counter
 
-
-def _restart(cm: CompiledMode, happened: list[SegmentEvent]) -> str:
-    """What made a segment restart in the same mode, for diagnoses."""
+    A, layout = run.A, run.layout
+    window = run.options.rate_window
+    total = int(A["I"][S.I_NRATE])
     names = []
-    for event in happened:
-        if event.kind == "slide":
-            names.append(f"sliding on {cm.surfaces[event.index].origin} ends")
+    for k in range(max(total - window, 0), total):
+        kind, i, mode, index = A["ww"][k % window].tolist()
+        if kind == S.WK_EDGE:
+            names.append(layout.edge_label(i, mode, index))
+            continue
+        band, rest = index % 2, index // 2
+        local, which = rest // 3, rest % 3
+        kernel = layout.kernel(i)
+        if band:
+            names.append("a function left its surface tangentially")
+        elif which == S.K_SLIDE:
+            names.append(f"sliding on {kernel.origins[mode][local]} ends")
+        elif which == S.K_SURFACE:
+            names.append(f"surface {kernel.origins[mode][local - kernel.modes[mode, 0]]}")
         else:
-            names.append(event_name(cm, event.raw, event.band))
-    return ", ".join(names)
-
-
-def _best(guards):
-    """The guard that wins among those firing at one instant: highest priority, then first."""
-    return max(guards, key=lambda g: (g.priority, -g.index))
+            names.append(f"{layout.edge_label(i, mode, local)} (condition false)")
+    return Counter(names)

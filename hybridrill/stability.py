@@ -190,8 +190,8 @@ def steady_slip(
 
     Parameters
     ----------
-    automaton : FlatAutomaton
-        A flattened drillstring (e.g. ``load_model("examples/navarro2004.toml").automaton``).
+    automaton : Composition
+        A composed drillstring (e.g. ``load_model("examples/navarro2004.toml").automaton``).
     parameters : mapping, optional
         Parameter values overriding the defaults.
     angles : sequence of str, optional

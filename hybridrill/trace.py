@@ -1,8 +1,18 @@
-"""The mode trace: which mode, when, and which edge ended it.
+"""The mode trace: which component changed mode, when, and by which edge.
 
-A :class:`ModeTrace` is a sequence of :class:`Segment`, one per visit of a mode, in time order.
-Consecutive segments touch: each starts when the previous one ends. A mode that an instantaneous
-cascade of edges passes through appears as a segment of zero duration.
+A run records its mode changes in columns (:class:`ModeTrace`), one row per **transition**:
+the time, the component, the mode it left, the edge, the mode it entered, the event it belongs
+to (the edges of synchronised components share one), and the component's own state before and
+after the edge's reset. This stays compact for a model of thousands of components.
+
+Two views are built from it, on demand:
+
+* the **visits** of the model's mode (a :class:`Visit` per stay of the mode vector, in time
+  order, touching: each transition ends one and starts the next; a mode that an instantaneous
+  cascade passes through is a visit of zero duration): ``trace[i]``, ``trace.modes``,
+  ``trace.edges``, ``trace.table()``;
+* the visits of one component's modes (:meth:`ModeTrace.component`), for models too large
+  for the first view to be useful.
 """
 
 from __future__ import annotations
@@ -10,10 +20,11 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Hashable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
-__all__ = ["Segment", "ModeTrace", "mode_text"]
+__all__ = ["Visit", "ModeTrace", "ComponentTrace", "StateHistory", "mode_text"]
 
 
 def mode_text(label: Mapping[str, str]) -> str:
@@ -26,22 +37,22 @@ def mode_text(label: Mapping[str, str]) -> str:
 
 
 @dataclass(frozen=True)
-class Segment:
-    """One visit of a mode.
+class Visit:
+    """One stay of the model in a mode.
 
     Attributes
     ----------
     mode : hashable
-        The mode's key in the automaton.
+        The mode's key in the automaton (a name, or a tuple of component modes).
     label : dict of str to str
         The mode as ``{component: mode name}``.
     t_start, t_end : float
         Entry and exit times.
     x_start, x_end : numpy.ndarray
         The state at entry (after the reset that led here) and at exit (before the reset of the
-        edge that ended the segment).
+        edge that ended the visit).
     edge : str or None
-        The label of the edge that ended the segment; ``None`` for the last segment.
+        The label of the edge that ended the visit; ``None`` for the last one.
     """
 
     mode: Hashable
@@ -67,79 +78,280 @@ class Segment:
         }
 
 
-class ModeTrace(Sequence[Segment]):
-    """The sequence of mode visits of a run.
+@dataclass(frozen=True)
+class ComponentTrace:
+    """The visits of one component's modes, in columns.
+
+    Attributes
+    ----------
+    name : str
+    modes : list of str
+        The mode of each visit.
+    t_start, t_end : numpy.ndarray
+        When each visit began and ended.
+    edges : list of str or None
+        The edge that ended each visit (its label in the component; ``None`` for the last).
+    """
+
+    name: str
+    modes: list[str]
+    t_start: np.ndarray
+    t_end: np.ndarray
+    edges: list[str | None]
+
+    def __len__(self) -> int:
+        return len(self.modes)
+
+    def time_in_mode(self) -> dict[str, float]:
+        """Total time in each mode."""
+        total: dict[str, float] = {}
+        for mode, duration in zip(self.modes, (self.t_end - self.t_start).tolist()):
+            total[mode] = total.get(mode, 0.0) + duration
+        return total
+
+
+class ModeTrace(Sequence[Visit]):
+    """The mode changes of a run (see the module docstring).
 
     Parameters
     ----------
-    segments : sequence of Segment
-        In time order.
+    naming
+        What names the modes and edges: the run's layout
+        (:class:`hybridrill.engine.layout.Layout`).
+    t_start, t_final : float
+        The span of the run.
+    initial : numpy.ndarray
+        The mode of each component at ``t_start``.
+    times : numpy.ndarray
+        The time of each transition.
+    table : numpy.ndarray, shape (n, 6)
+        Per transition: component, source mode, edge (in its source mode), target mode, event,
+        offset of its local states in ``local``.
+    local : numpy.ndarray
+        The component's state before the reset, then after it, for each transition.
+    states : StateHistory, optional
+        Where the whole state at a transition comes from (the trajectory); without it,
+        :attr:`Visit.x_start` and :attr:`Visit.x_end` are not available.
     """
 
-    def __init__(self, segments: Sequence[Segment]):
-        self._segments = tuple(segments)
-        self._starts = np.array([s.t_start for s in self._segments])
+    def __init__(self, naming, t_start, t_final, initial, times, table, local, states=None):
+        self.naming = naming
+        self.t_start, self.t_final = float(t_start), float(t_final)
+        self.initial = np.asarray(initial, dtype=np.int64)
+        self._t = np.asarray(times, dtype=float)
+        self._rows = np.asarray(table, dtype=np.int64).reshape(len(self._t), 6)
+        self._local = np.asarray(local, dtype=float)
+        self.states = states
 
+    # -- the transitions ---------------------------------------------------------------------
+    @property
+    def n_transitions(self) -> int:
+        """The number of transitions (edges taken)."""
+        return len(self._t)
+
+    @property
+    def transition_times(self) -> np.ndarray:
+        """The time of each transition."""
+        return self._t
+
+    @property
+    def transition_table(self) -> np.ndarray:
+        """Per transition: component, source mode, edge, target mode, event, offset of its
+        local states (see the class docstring)."""
+        return self._rows
+
+    def local_states(self, q: int) -> tuple[np.ndarray, np.ndarray]:
+        """The component's own state before and after transition ``q``."""
+        i, offset = int(self._rows[q, 0]), int(self._rows[q, 5])
+        n = self.states.sizes[i] if self.states is not None else (len(self._local) - offset) // 2
+        return self._local[offset : offset + n], self._local[offset + n : offset + 2 * n]
+
+    @cached_property
+    def edge_labels(self) -> list[str]:
+        """The label of each transition's edge (``component.edge`` in a composition)."""
+        labels = {}
+        out = []
+        for row in self._rows[:, :3].tolist():
+            key = tuple(row)
+            if key not in labels:
+                labels[key] = self.naming.edge_label(*key)
+            out.append(labels[key])
+        return out
+
+    @cached_property
+    def _vectors(self) -> np.ndarray:
+        """The mode vector of every visit (built on first use)."""
+        vectors = np.empty((len(self._t) + 1, len(self.initial)), dtype=np.int64)
+        vectors[0] = self.initial
+        for q, (i, target) in enumerate(self._rows[:, [0, 3]].tolist()):
+            vectors[q + 1] = vectors[q]
+            vectors[q + 1, i] = target
+        return vectors
+
+    # -- the visits --------------------------------------------------------------------------
     def __len__(self) -> int:
-        return len(self._segments)
+        return len(self._t) + 1
 
     def __getitem__(self, index):  # type: ignore[override]
         if isinstance(index, slice):
-            return ModeTrace(self._segments[index])
-        return self._segments[index]
+            return [self[i] for i in range(*index.indices(len(self)))]
+        n = len(self)
+        if index < 0:
+            index += n
+        if not 0 <= index < n:
+            raise IndexError("visit index out of range")
+        vector = self._vectors[index]
+        key = self.naming.mode_key(vector)
+        last = index == n - 1
+        t_start = self.t_start if index == 0 else float(self._t[index - 1])
+        t_end = self.t_final if last else float(self._t[index])
+        x_start = x_end = None
+        if self.states is not None:
+            x_start = self.states.after(self, index - 1) if index else self.states.initial
+            x_end = self.states.final if last else self.states.before(self, index)
+        return Visit(
+            mode=key,
+            label=self.naming.label(vector),
+            t_start=t_start,
+            t_end=t_end,
+            x_start=x_start,
+            x_end=x_end,
+            edge=None if last else self.edge_labels[index],
+        )
 
-    def __iter__(self) -> Iterator[Segment]:
-        return iter(self._segments)
+    def __iter__(self) -> Iterator[Visit]:
+        return (self[i] for i in range(len(self)))
 
     @property
     def modes(self) -> list[Hashable]:
-        """The mode of each segment."""
-        return [s.mode for s in self._segments]
+        """The mode of each visit."""
+        keys: dict[bytes, Hashable] = {}
+        out = []
+        for vector in self._vectors:
+            data = vector.tobytes()
+            if data not in keys:
+                keys[data] = self.naming.mode_key(vector)
+            out.append(keys[data])
+        return out
 
     @property
     def edges(self) -> list[str]:
         """The labels of the edges taken, in order."""
-        return [s.edge for s in self._segments if s.edge is not None]
+        return list(self.edge_labels)
 
     def times(self, edge: str | None = None) -> np.ndarray:
         """The times at which edges were taken (only ``edge`` if given)."""
-        return np.array(
-            [s.t_end for s in self._segments if s.edge is not None and edge in (None, s.edge)]
-        )
+        if edge is None:
+            return self._t.copy()
+        return self._t[np.array([label == edge for label in self.edge_labels], dtype=bool)]
 
     def time_in_mode(self) -> dict[Hashable, float]:
         """Total time spent in each mode."""
+        starts = np.concatenate([[self.t_start], self._t])
+        ends = np.concatenate([self._t, [self.t_final]])
         total: dict[Hashable, float] = {}
-        for s in self._segments:
-            total[s.mode] = total.get(s.mode, 0.0) + s.duration
+        for mode, duration in zip(self.modes, (ends - starts).tolist()):
+            total[mode] = total.get(mode, 0.0) + duration
         return total
 
     def transitions(self) -> Counter:
         """How often each edge was taken."""
-        return Counter(self.edges)
+        return Counter(self.edge_labels)
 
     def mode_at(self, time: float) -> Hashable:
         """The mode active at ``time`` (right-continuous: at a switch, the mode entered)."""
-        index = int(np.searchsorted(self._starts, time, side="right")) - 1
-        if index < 0:
+        if time < self.t_start:
             raise ValueError(f"time {time} is before the start of the trace")
-        return self._segments[index].mode
+        index = int(np.searchsorted(self._t, time, side="right"))
+        return self.naming.mode_key(self._vectors[index])
+
+    def vectors_at(self, times: np.ndarray) -> np.ndarray:
+        """The mode vector at each of ``times`` (right-continuous), shape
+        ``(len(times), components)``."""
+        return self._vectors[np.searchsorted(self._t, times, side="right")]
+
+    def component(self, name: str) -> ComponentTrace:
+        """The visits of component ``name``'s modes."""
+        i = list(self.naming.names).index(name)
+        rows = np.flatnonzero(self._rows[:, 0] == i)
+        modes = [int(self.initial[i]), *self._rows[rows, 3].tolist()]
+        kernel = self.naming.kernel(i)
+        part = self.naming.part(i)
+        edges = [
+            part.edges[kernel.edges[source, j, 7]].label
+            for source, j in self._rows[rows][:, [1, 2]].tolist()
+        ]
+        times = self._t[rows]
+        return ComponentTrace(
+            name=name,
+            modes=[kernel.mode_names[m] for m in modes],
+            t_start=np.concatenate([[self.t_start], times]),
+            t_end=np.concatenate([times, [self.t_final]]),
+            edges=[*edges, None],
+        )
 
     def __repr__(self) -> str:
-        return f"ModeTrace({len(self)} segments)"
+        return f"ModeTrace({len(self)} visits, {len(self._t)} transitions)"
 
     def table(self, limit: int | None = 20) -> str:
-        """A readable table of the segments (the first and last ``limit // 2`` if longer)."""
-        rows = list(enumerate(self._segments))
-        if limit is not None and len(rows) > limit:
+        """A readable table of the visits (the first and last ``limit // 2`` if longer)."""
+        n = len(self)
+        rows: list[int | None] = list(range(n))
+        if limit is not None and n > limit:
             half = max(limit // 2, 1)
-            rows = rows[:half] + [None] + rows[-half:]
+            rows = [*range(half), None, *range(n - half, n)]
         lines = [f"{'#':>5}  {'t_start':>14}  {'t_end':>14}  {'mode':<24} edge"]
-        for row in rows:
-            if row is None:
+        for i in rows:
+            if i is None:
                 lines.append(f"{'...':>5}")
                 continue
-            i, s = row
-            mode = ",".join(f"{v}" for v in s.label.values())
-            lines.append(f"{i:>5}  {s.t_start:>14.9g}  {s.t_end:>14.9g}  {mode:<24} {s.edge or ''}")
+            v = self[i]
+            mode = ",".join(f"{m}" for m in v.label.values())
+            lines.append(f"{i:>5}  {v.t_start:>14.9g}  {v.t_end:>14.9g}  {mode:<24} {v.edge or ''}")
         return "\n".join(lines)
+
+
+class StateHistory:
+    """The whole state before and after each transition, from the trajectory's steps and the
+    transitions' local states (see :class:`ModeTrace`).
+
+    Parameters
+    ----------
+    initial, final : numpy.ndarray
+        The state at the start and at the end of the run.
+    ends : numpy.ndarray
+        The end time of each integration segment, in order.
+    last : callable
+        ``last(k)``: the state at the end of segment ``k``.
+    offsets, sizes : sequence of int
+        The offset and number of each component's states in the state vector.
+    """
+
+    def __init__(self, initial, final, ends, last, offsets: Sequence[int], sizes: Sequence[int]):
+        self.initial, self.final = np.asarray(initial), np.asarray(final)
+        self.ends, self.last = np.asarray(ends), last
+        self.offsets, self.sizes = list(offsets), list(sizes)
+
+    def before(self, trace: ModeTrace, q: int) -> np.ndarray:
+        """The state just before transition ``q``."""
+        t = trace.transition_times[q]
+        k = int(np.searchsorted(self.ends, t, side="right")) - 1
+        if k >= 0:
+            x, since = np.array(self.last(k), dtype=float), self.ends[k]
+        else:
+            x, since = self.initial.copy(), trace.t_start
+        first = int(np.searchsorted(trace.transition_times, since, side="left"))
+        for r in range(first, q):
+            self._apply(trace, r, x)
+        return x
+
+    def after(self, trace: ModeTrace, q: int) -> np.ndarray:
+        """The state just after transition ``q``."""
+        x = self.before(trace, q)
+        self._apply(trace, q, x)
+        return x
+
+    def _apply(self, trace: ModeTrace, r: int, x: np.ndarray) -> None:
+        i = int(trace.transition_table[r, 0])
+        start = self.offsets[i]
+        x[start : start + self.sizes[i]] = trace.local_states(r)[1]

@@ -6,8 +6,11 @@ exactly once, so a fault that no longer applies is reported, not skipped), and r
 ``tests/test_properties_friction.py`` and then, if that one passes,
 ``tests/test_properties_hybrid.py`` (both with ``--both``) against the copy (``PYTHONPATH``
 puts it first; the script checks that the copy is what gets imported), with the ``ci``
-hypothesis profile, without shrinking and with a fixed seed, ``-x``. The unmodified copy must
-pass first. It prints the table
+hypothesis profile, without shrinking and with a fixed seed, ``-x``. A fault of the event rules
+(:mod:`hybridrill.engine.rules`, :mod:`hybridrill.guards`), which both backends run, is checked
+on both backends, and must be caught on each; the others on the default, compiled one. The copy
+has a cache of its own: the faulty engine, or the faulty kernels, are compiled for it and
+thrown away with it. The unmodified copy must pass first. It prints the table
 
     fault | tests that failed | caught?
 
@@ -55,12 +58,26 @@ settings.load_profile("mutation")
 """
 
 
+BOTH = ("compiled", "scipy")
+"""The backends a fault of the event rules is checked on: the rules are one compiled
+implementation that both run (:mod:`hybridrill.engine.rules`), so both must catch it."""
+
+
 @dataclass(frozen=True)
 class Fault:
-    """One deliberate fault: replace ``old`` by ``new`` in ``path`` (each exactly once)."""
+    """One deliberate fault: replace ``old`` by ``new`` in ``path`` (each exactly once); the
+    property tests run on each of ``backends``."""
 
     name: str
     edits: tuple[tuple[str, str, str], ...]  # (path, old, new)
+    backends: tuple[str, ...] = ("compiled",)
+
+    @property
+    def engine(self) -> bool:
+        """Whether the fault is in the compiled engine (which is then compiled for it)."""
+        return any(
+            path.startswith(("hybridrill/engine/", "hybridrill/guards/")) for path, *_ in self.edits
+        )
 
 
 FAULTS = (
@@ -127,17 +144,18 @@ FAULTS = (
         ((FRICTION, 'sp.exp(-p["gamma_b"]', 'sp.exp(p["gamma_b"]'),),
     ),
     Fault(
-        "the simulator forgets resets",
+        "the event rules forget resets",
         (
             (
-                "hybridrill/simulate.py",
-                "        if guard.reset is not None:\n",
+                "hybridrill/engine/rules.py",
+                "        if dedge[inst[i, I_DEF], m[i], j, E_RESET]:\n",
                 "        if False:\n",
             ),
         ),
+        BOTH,
     ),
     Fault(
-        "the simulator never takes an edge at entry",
+        "the event rules never take an edge at entry",
         (
             (
                 "hybridrill/guards/events.py",
@@ -146,6 +164,7 @@ FAULTS = (
                 "    return False",
             ),
         ),
+        BOTH,
     ),
 )
 
@@ -174,11 +193,35 @@ def make_copy(fault: Fault | None) -> pathlib.Path:
     return where
 
 
-def environment(copy: pathlib.Path) -> dict[str, str]:
+def user_cache() -> pathlib.Path:
+    """The cache of compiled code the tests use (``$HYBRIDRILL_CACHE``)."""
+    base = os.environ.get("HYBRIDRILL_CACHE")
+    return pathlib.Path(base) if base else pathlib.Path.home() / ".cache" / "hybridrill"
+
+
+def make_cache(copy: pathlib.Path, fault: Fault | None) -> pathlib.Path:
+    """A cache for the copy: the user's compiled engine unless the fault is in it, the user's
+    kernels only if the fault is in the engine (so that no faulty code is kept for later)."""
+    cache = copy / "cache"
+    cache.mkdir()
+    for part, shared in (
+        ("engine", fault is None or not fault.engine),
+        ("kernels", fault is None or fault.engine),
+    ):
+        if shared:
+            (user_cache() / part).mkdir(parents=True, exist_ok=True)
+            (cache / part).symlink_to(user_cache() / part)
+    return cache
+
+
+def environment(copy: pathlib.Path, backend: str = "compiled") -> dict[str, str]:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(copy), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     env["PYTHONDONTWRITEBYTECODE"] = "1"
     env["HYPOTHESIS_PROFILE"] = "ci"
+    env["HYBRIDRILL_CACHE"] = str(copy / "cache")
+    env["HYBRIDRILL_BACKEND"] = backend
+    env["HYBRIDRILL_QUIET"] = "1"
     return env
 
 
@@ -195,8 +238,9 @@ def check_import(copy: pathlib.Path) -> None:
         raise SystemExit(f"the copy is not what gets imported: {imported or done.stderr}")
 
 
-def run_tests(copy: pathlib.Path, test_file: str) -> tuple[int, list[str], str]:
-    """pytest on one test file of the copy: exit code, failed test names, output."""
+def run_tests(copy: pathlib.Path, test_file: str, backend: str) -> tuple[int, list[str], str]:
+    """pytest on one test file of the copy, on ``backend``: exit code, failed test names,
+    output."""
     command = [
         sys.executable,
         "-m",
@@ -213,33 +257,45 @@ def run_tests(copy: pathlib.Path, test_file: str) -> tuple[int, list[str], str]:
         test_file,
     ]
     done = subprocess.run(
-        command, capture_output=True, text=True, env=environment(copy), cwd=copy, timeout=600
+        command,
+        capture_output=True,
+        text=True,
+        env=environment(copy, backend),
+        cwd=copy,
+        timeout=900,
     )
     failed = re.findall(r"^(?:FAILED|ERROR) \S+::(\S+)", done.stdout, flags=re.M)
     return done.returncode, failed, done.stdout + done.stderr
 
 
 def check(fault: Fault | None, both: bool = False):
-    """Run the property test files on a copy with ``fault``: both at once (for the unmodified
-    code, or with ``both``), else one after the other until one fails."""
+    """Run the property test files on a copy with ``fault``, on each of its backends: both
+    files at once (for the unmodified code, or with ``both``), else one after the other until
+    one fails. Returns ``(fault, results, output)``, ``results`` rows ``(backend, file, exit
+    code, failed tests)``."""
     copy = make_copy(fault)
+    results, outputs = [], []
     try:
+        make_cache(copy, fault)
         check_import(copy)
-        if fault is None or both:
-            with ThreadPoolExecutor(max_workers=len(TEST_FILES)) as pool:
-                runs = list(pool.map(lambda f: run_tests(copy, f), TEST_FILES))
-            files = list(TEST_FILES)
-        else:
-            runs, files = [], []
-            for test_file in TEST_FILES:
-                runs.append(run_tests(copy, test_file))
-                files.append(test_file)
-                if runs[-1][0] != 0:
-                    break
+        for backend in fault.backends if fault else ("compiled",):
+            if fault is None or both:
+                with ThreadPoolExecutor(max_workers=len(TEST_FILES)) as pool:
+                    n = len(TEST_FILES)
+                    runs = list(pool.map(run_tests, [copy] * n, TEST_FILES, [backend] * n))
+                files = list(TEST_FILES)
+            else:
+                runs, files = [], []
+                for test_file in TEST_FILES:
+                    runs.append(run_tests(copy, test_file, backend))
+                    files.append(test_file)
+                    if runs[-1][0] != 0:
+                        break
+            results += [(backend, f, code, failed) for f, (code, failed, _) in zip(files, runs)]
+            outputs += [out for _, _, out in runs]
     finally:
         shutil.rmtree(copy, ignore_errors=True)
-    results = [(f, code, failed) for f, (code, failed, _) in zip(files, runs)]
-    return fault, results, "\n".join(out for _, _, out in runs)
+    return fault, results, "\n".join(outputs)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -260,7 +316,7 @@ def main(argv: list[str] | None = None) -> int:
     faults = [FAULTS[i - 1] for i in args.only] if args.only else list(FAULTS)
     start = time.perf_counter()
     _, baseline, output = check(None)
-    if any(code != 0 for _, code, _ in baseline):
+    if any(code != 0 for _, _, code, _ in baseline):
         print(output)
         print("mutation check: the unmodified code fails the property tests; nothing to compare")
         return 2
@@ -269,15 +325,21 @@ def main(argv: list[str] | None = None) -> int:
     with ThreadPoolExecutor(max_workers=max(args.workers, 1)) as pool:
         for fault, results, output in pool.map(lambda f: check(f, args.both), faults):
             failed = [
-                f"{pathlib.Path(f).stem}::{name}" for f, _, names in results for name in names
+                f"{b}: {pathlib.Path(f).stem}::{name}"
+                for b, f, _, names in results
+                for name in names
             ]
             crashed = [
-                f for f, code, names in results if code not in (0, 1) or (code and not names)
+                f for _, f, code, names in results if code not in (0, 1) or (code and not names)
             ]
             if crashed:
                 print(output)
-            rows.append((fault.name, failed, bool(failed)))
-            print(f"  checked: {fault.name}: {'caught' if failed else 'NOT CAUGHT'}", flush=True)
+            caught = all(
+                any(names for b, _, _, names in results if b == backend)
+                for backend in fault.backends
+            )
+            rows.append((fault.name, failed, caught))
+            print(f"  checked: {fault.name}: {'caught' if caught else 'NOT CAUGHT'}", flush=True)
     print()
     print("| fault | tests that failed | caught? |")
     print("|---|---|---|")

@@ -282,7 +282,7 @@ def test_port_graph_dot_shows_the_default_of_an_undriven_input():
 
 
 def test_spaceex_of_a_flattened_automaton_maps_dotted_names_and_round_trips():
-    flat = drive_graph().flatten()
+    flat = drive_graph().compose()
     text, back = assert_round_trip(flat)
     assert len(back.locations) == 3 and len(back.transitions) == 4
     assert '<param name="mass__omega"' in text and '<param name="drive__Kp"' in text

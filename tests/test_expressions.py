@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hybridrill import ExpressionError
-from hybridrill.io.expressions import MAX_DEPTH, parse_condition, parse_expression
+from hybridrill.symbolic.expressions import MAX_DEPTH, parse_condition, parse_expression
 
 x, y, k = sp.symbols("x y k")
 SYMBOLS = {"x": x, "y": y, "k": k, "t": sp.Symbol("t")}
@@ -170,7 +170,7 @@ def test_long_sums_are_not_deep():
 
 
 def test_keywords_are_not_names():
-    from hybridrill.io.expressions import is_valid_identifier, is_valid_name
+    from hybridrill.symbolic.expressions import is_valid_identifier, is_valid_name
 
     assert not is_valid_name("lambda") and not is_valid_name("t") and is_valid_name("x_1")
     assert is_valid_identifier("t") and not is_valid_identifier("class")

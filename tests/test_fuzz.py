@@ -53,7 +53,7 @@ from hybridrill import (
     simulate,
 )
 from hybridrill.components import drillstring
-from hybridrill.io.expressions import FUNCTIONS, parse_condition, parse_expression
+from hybridrill.symbolic.expressions import FUNCTIONS, parse_condition, parse_expression
 
 FILE = "fuzz.toml"
 TIME_LIMIT = 5.0
@@ -693,7 +693,7 @@ def test_physically_invalid_parameters_are_refused_at_their_key(old, new, key):
 )
 def test_simulate_refuses_physically_invalid_parameters(parameters):
     with pytest.raises(ModelError, match=next(iter(parameters)).split(".")[1]):
-        simulate(drillstring(2).flatten(), 1.0, parameters=parameters)
+        simulate(drillstring(2).compose(), 1.0, parameters=parameters)
 
 
 def test_physically_invalid_parameters_never_crash_or_hang():
@@ -741,8 +741,8 @@ def test_constants_too_large_for_floats_are_refused(text):
 
 def test_min_of_many_arguments_parses_in_bounded_time():
     """sympy compares the arguments of min/max pairwise: their number is bounded
-    (hybridrill.io.expressions.MAX_ARGUMENTS), so that parsing stays fast."""
-    from hybridrill.io.expressions import MAX_ARGUMENTS
+    (hybridrill.symbolic.expressions.MAX_ARGUMENTS), so that parsing stays fast."""
+    from hybridrill.symbolic.expressions import MAX_ARGUMENTS
 
     many = "min(" + ",".join(f"exp({i}*x)" for i in range(300)) + ")"
     with time_limit(3.0), pytest.raises(ExpressionError, match="takes 2 to"):

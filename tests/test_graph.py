@@ -114,16 +114,15 @@ def test_algebraic_loop_is_found():
     graph.connect("base.out", "a.base").connect("a.force", "c.f").connect("c.s", "b.speed")
     graph.connect("c.s", "a.speed").connect("base.out", "b.base")
     with pytest.raises(PortGraphError, match="algebraic loop: .*a.force.*c.f.*c.s.*a.speed"):
-        graph.flatten()
+        graph.compose()
 
 
-def test_connected_graph_flattens_lazily():
-    automaton = drillstring(2).flatten()
-    assert automaton.built_modes == ()
+def test_composition_runs_without_product_modes():
+    automaton = drillstring(2).compose()
     result = simulate(automaton, 20.0)
-    built = automaton.built_modes
-    assert 0 < len(built) < 9  # only the combinations the run reached
-    assert {automaton.mode_label(k)["bit"] for k in built} == {"stick", "transition", "slip"}
+    assert automaton.built_modes == ()  # the run never formed a mode of the product
+    reached = {visit.label["bit"] for visit in result.trace}
+    assert reached == {"stick", "transition", "slip"}
     assert result.trace[-1].label["table"] == "run"
     assert "table.phi" in automaton.states and "bit.Jb" in automaton.parameters
 
@@ -137,7 +136,7 @@ def test_multi_section_builder():
         "pipe3",
         "pipe4",
     ]
-    automaton = graph.flatten()
+    automaton = graph.compose()
     assert len(automaton.states) == 2 * 5 + 1
     result = simulate(automaton, 30.0)
     assert result.status == "completed"
@@ -159,7 +158,7 @@ def table_with(drive: str) -> PortGraph:
 
 
 def test_table_friction_is_never_integrated_across_zero_speed():
-    result = simulate(table_with("2*cos(t)").flatten(), 20.0, rtol=1e-10, atol=1e-12)
+    result = simulate(table_with("2*cos(t)").compose(), 20.0, rtol=1e-10, atol=1e-12)
     # the table swings forwards and backwards: each reversal is a located crossing of the
     # sign(omega) surface, and a step boundary
     assert result.counters.n_crossings >= 5
@@ -171,7 +170,7 @@ def test_table_friction_is_never_integrated_across_zero_speed():
 def test_table_whose_drive_is_below_its_coulomb_friction_stays_stuck():
     # |drive| = 0.3*|cos t| < Tcr = 0.5: the Coulomb friction holds the table (a sliding
     # motion on omega = 0 whose equivalent branch is drive/Tcr)
-    result = simulate(table_with("0.3*cos(t)").flatten(), 20.0, rtol=1e-10, atol=1e-12)
+    result = simulate(table_with("0.3*cos(t)").compose(), 20.0, rtol=1e-10, atol=1e-12)
     assert result.status == "completed"
     times = np.linspace(0.0, 20.0, 201)
     assert np.max(np.abs(result(times)[1])) < 1e-12  # table.omega
@@ -193,7 +192,7 @@ def test_stalled_string_is_classified_stuck():
 # -- the component form of model files -------------------------------------------------------
 def test_navarro_file_is_the_drillstring_builder():
     model = loads_model(NAVARRO)
-    built = drillstring(2).flatten()
+    built = drillstring(2).compose()
     assert model.automaton.states == built.states
     assert set(model.outputs) == {"omega_r", "omega_b", "phi_r", "phi_b", "u", "T_b", "Wob"}
     assert dict(model.graph.parameters) == {

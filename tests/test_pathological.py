@@ -61,7 +61,7 @@ STATIC_BELOW_KINETIC = {
 
 def static_below_kinetic_run(t_end=100.0):
     law, parameters = STATIC_BELOW_KINETIC["constant"]
-    return simulate(drillstring(2, law=law).flatten(), t_end, parameters=parameters)
+    return simulate(drillstring(2, law=law).compose(), t_end, parameters=parameters)
 
 
 def test_static_friction_below_kinetic_stops_with_a_diagnosis_not_a_hang():
@@ -89,7 +89,7 @@ def constant_torque_bit(law="stribeck"):
 def test_stribeck_with_static_below_kinetic_is_refused():
     """The Stribeck law needs ``0 < mu_cb < mu_sb`` (eq. 4); the other way round is refused
     with the condition and the values, before any run."""
-    for flat in (constant_torque_bit(), drillstring(2).flatten()):
+    for flat in (constant_torque_bit(), drillstring(2).compose()):
         with pytest.raises(ModelError, match="mu_cb < mu_sb; got mu_cb = 0.8, mu_sb = 0.5"):
             simulate(flat, 5.0, parameters={"bit.mu_sb": 0.5, "bit.mu_cb": 0.8})
 
@@ -157,7 +157,7 @@ def swinging_bit():
         graph.connect(f"{node}.angle", f"pipe.angle_{end}")
         graph.connect(f"{node}.speed", f"pipe.speed_{end}")
     graph.connect("pipe.torque", "bit.string").connect("wob.force", "bit.wob")
-    return graph.flatten()
+    return graph.compose()
 
 
 SWING = swinging_bit()
@@ -259,7 +259,7 @@ def test_a_cascade_across_components_that_never_settles_is_stopped():
     clock = Subsystem(ring, [], type_name="clock")
     graph.add("clock", clock)
     with bounded(), pytest.raises(ZenoError, match="cascade") as caught:
-        simulate(graph.flatten(), 1.0, max_cascade=50)
+        simulate(graph.compose(), 1.0, max_cascade=50)
     stop = caught.value
     assert stop.result.status == "zeno" and stop.result.t_final == 0.0
     assert "chaser." in stop.message and "evader." in stop.message

@@ -187,7 +187,7 @@ def test_a_fresh_model_and_a_fresh_process_give_identical_output():
     from hybridrill.components import drillstring
 
     reference = fingerprint(simulate(drillstring_automaton(3), 30.0))
-    assert fingerprint(simulate(drillstring(3).flatten(), 30.0)) == reference
+    assert fingerprint(simulate(drillstring(3).compose(), 30.0)) == reference
     script = textwrap.dedent(
         f"""
         import sys
@@ -195,7 +195,7 @@ def test_a_fresh_model_and_a_fresh_process_give_identical_output():
         from test_properties_hybrid import fingerprint
         from hybridrill import simulate
         from hybridrill.components import drillstring
-        print(fingerprint(simulate(drillstring(3).flatten(), 30.0)))
+        print(fingerprint(simulate(drillstring(3).compose(), 30.0)))
         """
     )
     env = {**os.environ, "PYTHONHASHSEED": "12345"}

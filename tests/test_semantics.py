@@ -236,7 +236,8 @@ def test_flow_that_cannot_be_evaluated_keeps_the_run_so_far():
     system = HybridAutomaton(
         ["x", "y"], [Mode("m", {"x": "-1", "y": "log(x)"})], initial_state={"x": 1.0, "y": 0.0}
     )
-    with pytest.raises(SolverError, match="math domain error") as caught:
+    # log(x) is -inf at x = 0 and NaN beyond: the integrator's steps past t = 1 fail
+    with pytest.raises(SolverError, match=r"the flow is not finite .* from t = 1\.0") as caught:
         simulate(system, 3.0)
     result = caught.value.result
     assert result.status == "failed"
@@ -348,9 +349,9 @@ def test_guard_that_jumps_through_zero_at_a_surface_fires():
     assert result.trace[0].t_end == pytest.approx(1.0, abs=1e-9)
 
 
-def test_reset_that_raises_is_a_solver_error():
+def test_reset_that_cannot_be_evaluated_is_a_solver_error():
     system = ramp([Edge("a", "b", "x - 1", "rising", reset={"x": "log(x - 1)"})])
-    with pytest.raises(SolverError, match="reset, guard or invariant") as caught:
+    with pytest.raises(SolverError, match=r"reset of edge 'a->b' .* non-finite state") as caught:
         simulate(system, 3.0)
     assert caught.value.result.t_final == pytest.approx(1.0)
 

@@ -72,7 +72,7 @@ def test_bit_alone_matches_the_closed_form_exactly():
         graph.connect(f"{node}.angle", f"pipe.angle_{end}")
         graph.connect(f"{node}.speed", f"pipe.speed_{end}")
     graph.connect("pipe.torque", "bit.string").connect("wob.force", "bit.wob")
-    automaton = graph.flatten()
+    automaton = graph.compose()
     p = automaton.parameters
     closed = bit_only_boundary(
         p["bit.Rb"],

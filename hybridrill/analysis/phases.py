@@ -51,8 +51,13 @@ def phases_from_segments(
 
 
 def component_phases(trace, component: str) -> list[Phase]:
-    """The phases of ``component`` in a run's :class:`~hybridrill.trace.ModeTrace`."""
-    return phases_from_segments(((s.label, s.t_start, s.t_end) for s in trace), component)
+    """The phases of ``component`` in a run's :class:`~hybridrill.trace.ModeTrace` (from its
+    columns: :meth:`~hybridrill.trace.ModeTrace.component`)."""
+    visits = trace.component(component)
+    labels = ({component: mode} for mode in visits.modes)
+    return phases_from_segments(
+        zip(labels, visits.t_start.tolist(), visits.t_end.tolist()), component
+    )
 
 
 def stick_onsets(phases: list[Phase], stick: str = "stick") -> list[float]:

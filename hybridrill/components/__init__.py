@@ -1,8 +1,11 @@
 """The drillstring component library.
 
 Each function returns a :class:`~hybridrill.ports.Subsystem` with the paper's defaults; a
-:class:`~hybridrill.graph.PortGraph` sets parameters and wires the ports. :data:`TYPES` maps the
-``type`` of a model file's ``[components.NAME]`` table to these functions.
+:class:`~hybridrill.graph.PortGraph` sets parameters and wires the ports. A function returns the
+same subsystem every time it is called with the same arguments (subsystems are immutable): the
+thousand inertias of a long string are one definition, prepared and compiled once.
+:data:`TYPES` maps the ``type`` of a model file's ``[components.NAME]`` table to these
+functions.
 
 =================  ==========================  =============================================
 type               function                    equations (Navarro-López & Suárez 2004)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
@@ -34,7 +36,17 @@ def bit(law: str | SlipLaw = "stribeck") -> Subsystem:
     ``omega``. The applied torque includes the shock sub's, so that the bit is held in ``stick``
     (the paper's ``Teb`` is written without it).
     """
-    law = slip_law(law)
+    if isinstance(law, str):  # a library law: the same subsystem every time
+        return _named(law)
+    return _bit(slip_law(law))
+
+
+@functools.cache
+def _named(law: str) -> Subsystem:
+    return _bit(slip_law(law))
+
+
+def _bit(law: SlipLaw) -> Subsystem:
     phi, omega, string, absorber, wob = sp.symbols("phi omega string absorber wob")
     parameters = {"Jb": 0.0318, "cb": 0.03, "Dv": 1e-6, **law.parameters}
     p = {name: sp.Symbol(name) for name in parameters}

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
@@ -31,6 +33,7 @@ def _spring_damper(type_name: str, k: str, c: str, defaults: dict, description: 
     return Subsystem(automaton, ports, type_name=type_name, description=description)
 
 
+@functools.cache
 def pipe() -> Subsystem:
     """The drill pipes of eq. (1): torsional stiffness ``k`` and damping ``c`` (Section II-B
     defaults). The output ``torque`` drives the inertia below and loads the one above."""
@@ -43,6 +46,7 @@ def pipe() -> Subsystem:
     )
 
 
+@functools.cache
 def shock_sub() -> Subsystem:
     """The shock sub of eqs. (11)-(12): ``Tsub = ka*(phi_r - phi_b) + ca*(omega_r - omega_b)``,
     added to the bit's equation only (as in the paper's eq. 12b). Defaults ``ka = ca = 0``."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
@@ -34,6 +36,7 @@ def _inertia(type_name: str, J: str, c: str, Tc: str, defaults: dict, descriptio
     return Subsystem(automaton, ports, type_name=type_name, description=description)
 
 
+@functools.cache
 def rotary_table() -> Subsystem:
     """The rotary table or top drive of eq. (1a): inertia ``Jr``, viscous ``cr``, Coulomb
     ``Tcr``.
@@ -51,6 +54,7 @@ def rotary_table() -> Subsystem:
     )
 
 
+@functools.cache
 def inertia() -> Subsystem:
     """A lumped inertia of a multi-section string: ``J``, viscous ``c``, Coulomb ``Tc``
     (default 0). Ports and states as :func:`rotary_table`."""

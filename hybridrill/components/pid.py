@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
@@ -12,6 +14,7 @@ from ..symbolic import t
 __all__ = ["pid"]
 
 
+@functools.cache
 def pid(anti_windup: bool = False) -> Subsystem:
     """``u = sat(Kp*(Omega*t - angle) + Kd*(Omega - speed) + Ki*y)``, ``y' = Omega*t - angle``.
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
@@ -31,6 +33,7 @@ def _source(
     )
 
 
+@functools.cache
 def constant_wob() -> Subsystem:
     """A constant weight on bit ``Wob0`` (default 1 N). Output ``force``."""
     return _source(
@@ -43,6 +46,7 @@ def constant_wob() -> Subsystem:
     )
 
 
+@functools.cache
 def harmonic_wob() -> Subsystem:
     """Eq. (9): ``Wob0*(1 + alpha*cos(2*pi*t/ta))`` (defaults of Fig. 4: ``Wob0 = 10``,
     ``alpha = 0.1``, ``ta = 30``). Output ``force``."""
@@ -57,6 +61,7 @@ def harmonic_wob() -> Subsystem:
     )
 
 
+@functools.cache
 def wob_feedback() -> Subsystem:
     """Eq. (10): ``Kw*|speed| + base``, the weight on bit falling as the bit slows down.
 

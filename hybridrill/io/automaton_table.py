@@ -13,7 +13,7 @@ import sympy as sp
 from ..automaton import Edge, HybridAutomaton, Mode, check_parameters, check_states
 from ..errors import ModelError, ModelFileError
 from ..symbolic import t as TIME
-from .expressions import is_valid_identifier, parse_condition, parse_expression
+from ..symbolic.expressions import is_valid_identifier, parse_condition, parse_expression
 from .schema import Table
 
 __all__ = ["read_automaton", "expressions"]

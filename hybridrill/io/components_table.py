@@ -29,8 +29,8 @@ from ..components import TYPES
 from ..errors import ModelError, ModelFileError
 from ..graph import PortGraph
 from ..ports import Port, Subsystem
+from ..symbolic.expressions import parse_expression
 from .automaton_table import read_automaton
-from .expressions import parse_expression
 from .schema import Table
 
 __all__ = ["read_graph"]

@@ -58,8 +58,8 @@ from sympy.printing.str import StrPrinter
 from ..automaton import Automaton, Edge, HybridAutomaton
 from ..errors import ModelError
 from ..symbolic import t as TIME
+from ..symbolic.expressions import is_valid_identifier, parse_expression
 from ..trace import mode_text
-from .expressions import is_valid_identifier, parse_expression
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..graph import PortGraph
@@ -840,7 +840,7 @@ def from_spaceex(text: str) -> SpaceExModel:
     """Read back a SpaceEx file written by :func:`to_spaceex`.
 
     The XML is parsed with :mod:`xml.etree.ElementTree` (a document type declaration is
-    refused), every expression with :func:`~hybridrill.io.expressions.parse_expression` after
+    refused), every expression with :func:`~hybridrill.symbolic.expressions.parse_expression` after
     mapping ``^`` to ``**``; ``&`` separates conjuncts and ``==`` is an equation. Names are
     mapped back with :func:`original_name` and :func:`original_label`; the variable ``t`` is
     hybridrill's time (:data:`hybridrill.t`). A guard's first conjunct is read as the crossing.

@@ -30,7 +30,7 @@ The raw-automaton form::
     t_end = 60.0
     rtol = 1e-10
 
-Every expression is parsed by :mod:`hybridrill.io.expressions` against the symbols the file
+Every expression is parsed by :mod:`hybridrill.symbolic.expressions` against the symbols the file
 declares (``t``, the states, the parameters). Every error is a
 :class:`~hybridrill.errors.ModelFileError` naming the file, the key and what was expected; so is
 every unknown key (a misspelt key is never ignored). See ``docs/model-files.md``.
@@ -123,7 +123,7 @@ def _read_model(top: Table) -> Model:
     else:
         graph = read_graph(top, parameters, name)
         try:
-            automaton = graph.flatten()
+            automaton = graph.compose()
         except ModelError as exc:  # a component's constraint on its parameters
             raise ModelFileError(exc.message, ("components", *exc.path), top.file) from None
     outputs = _read_outputs(top.take_table("outputs"), automaton, graph)

@@ -8,7 +8,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..graph import FlatAutomaton
+from ..compose import Composition
 from ..result import Result
 from .evaluate import FrictionModel, ModeEvaluator, _magnitude, evaluator
 
@@ -177,7 +177,7 @@ def check_declared_edges(result: Result) -> None:
             f"continues in {after.mode!r}"
         )
         assert before.t_end == after.t_start, f"segments do not touch at {before.t_end!r}"
-        if isinstance(a, FlatAutomaton):
+        if isinstance(a, Composition):
             component, local = before.edge.split(".", 1)
             changed = [c for c in a.components if before.label[c] != after.label[c]]
             assert changed in ([component], []), (

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..graph import FlatAutomaton
+from ..compose import Composition
 from ..result import Result
 from ..signals import signals
 from .evaluate import evaluator
@@ -61,11 +61,11 @@ class EnergyBalance:
         return abs(self.residual) / self.scale if self.scale else abs(self.residual)
 
 
-def _inertias(a: FlatAutomaton) -> list[str]:
+def _inertias(a: Composition) -> list[str]:
     return ["table", *(c for c in a.components if c.startswith("node")), "bit"]
 
 
-def _sections(a: FlatAutomaton) -> list[str]:
+def _sections(a: Composition) -> list[str]:
     return [c for c in a.components if c == "pipe" or (c.startswith("pipe") and c[4:].isdigit())]
 
 

@@ -10,8 +10,8 @@ import sympy as sp
 from sympy.core.relational import Relational
 
 from ..automaton import Automaton, HybridAutomaton
-from ..compile import _negate
 from ..modes.friction import SlipLaw
+from ..symbolic import negate
 from .models import bit_automaton, slip_law, static_torque
 
 
@@ -91,7 +91,7 @@ class ModeEvaluator:
         if cond is sp.false:
             return lambda args, tol: False
         if isinstance(cond, sp.Not):
-            return self._compile(_negate(cond.args[0]))
+            return self._compile(negate(cond.args[0]))
         if isinstance(cond, (sp.And, sp.Or)):
             parts = [self._compile(a) for a in cond.args]
             combine = all if isinstance(cond, sp.And) else any

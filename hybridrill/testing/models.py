@@ -11,7 +11,8 @@ import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
 from ..components import bit, constant_wob, drillstring, pipe
-from ..graph import FlatAutomaton, PortGraph
+from ..compose import Composition
+from ..graph import PortGraph
 from ..modes.friction import SlipLaw, slip_law
 from ..ports import Subsystem, outputs
 from ..result import Result
@@ -65,12 +66,10 @@ def static_torque(law: str | SlipLaw, parameters: Mapping[str, float], wob: floa
 
 # -- whole drillstrings ------------------------------------------------------------------------
 @functools.cache
-def drillstring_automaton(
-    n: int = 2, law: str = "stribeck", wob: str = "constant"
-) -> FlatAutomaton:
-    """``drillstring(n, law=law, wob=wob).flatten()``, built once per arguments (so that its
+def drillstring_automaton(n: int = 2, law: str = "stribeck", wob: str = "constant") -> Composition:
+    """``drillstring(n, law=law, wob=wob).compose()``, built once per arguments (so that its
     compiled form, cached per automaton, is reused across examples)."""
-    return drillstring(n, law=law, wob=wob).flatten()
+    return drillstring(n, law=law, wob=wob).compose()
 
 
 @dataclass(frozen=True)
@@ -81,7 +80,7 @@ class DrillstringCase:
     ----------
     n : int
     law, wob : str
-    automaton : FlatAutomaton
+    automaton : Composition
     parameters : dict
     t_end : float
     """
@@ -89,7 +88,7 @@ class DrillstringCase:
     n: int
     law: str
     wob: str
-    automaton: FlatAutomaton
+    automaton: Composition
     parameters: Mapping[str, float]
     t_end: float
 
@@ -160,12 +159,12 @@ def bit_rig(law: str | SlipLaw = "stribeck") -> PortGraph:
     return graph
 
 
-_RIGS: dict[object, tuple[object, FlatAutomaton]] = {}
+_RIGS: dict[object, tuple[object, Composition]] = {}
 
 
-def rig_automaton(law: str | SlipLaw = "stribeck") -> FlatAutomaton:
-    """``bit_rig(law).flatten()``, built once per law (name or object)."""
+def rig_automaton(law: str | SlipLaw = "stribeck") -> Composition:
+    """``bit_rig(law).compose()``, built once per law (name or object)."""
     key = law if isinstance(law, str) else id(law)
     if key not in _RIGS:
-        _RIGS[key] = (law, bit_rig(law).flatten())
+        _RIGS[key] = (law, bit_rig(law).compose())
     return _RIGS[key][1]

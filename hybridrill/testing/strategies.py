@@ -264,7 +264,7 @@ def drillstring_parameters(
     shock: bool = False,
     feedback: bool = False,
 ) -> dict[str, float]:
-    """Parameter values for ``drillstring(n, law=law, wob=wob).flatten()``.
+    """Parameter values for ``drillstring(n, law=law, wob=wob).compose()``.
 
     Every value is physical (positive inertias and stiffnesses, non-negative damping, valid
     friction); the ranges also keep the runs well posed: the top drive's torque limit ``umax``

@@ -1,8 +1,10 @@
-"""The compiled backend: the same mode trace as scipy's, the closed forms, its errors.
+"""The two segment integrators: the same mode trace, the same closed forms, the same errors.
 
-The guard-semantics and closed-form suites are collected here a second time and run on the
-compiled backend (``HYBRIDRILL_BACKEND=compiled``), so that both backends are held to the same
-tests. Skipped without numba (``pip install "hybridrill[fast]"``).
+The event rules are one compiled implementation (:mod:`hybridrill.engine.rules`); the backends
+differ in what integrates a segment: the compiled integrator inside the event loop (the
+default), or scipy's solvers driven from Python. The guard-semantics and closed-form suites are
+collected here a second time and run on the scipy backend (``HYBRIDRILL_BACKEND=scipy``), so
+that both are held to the same tests.
 """
 
 import math
@@ -10,38 +12,31 @@ import os
 
 import numpy as np
 import pytest
+from conftest import EXAMPLES
+from hypothesis import given
+from hypothesis import strategies as st
+from test_closed_forms import *  # noqa: F403 - run again on the scipy backend
+from test_semantics import *  # noqa: F403
 
-pytest.importorskip("numba")
-
-from conftest import EXAMPLES  # noqa: E402
-from hypothesis import given  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-from test_closed_forms import *  # noqa: E402,F403 - run again on the compiled backend
-from test_semantics import *  # noqa: E402,F403
-
-from hybridrill import (  # noqa: E402
+from hybridrill import (
     Edge,
     HybridAutomaton,
     Mode,
     ModelError,
-    SolverError,
     ZenoError,
     load_model,
     simulate,
     simulate_many,
 )
-from hybridrill.analysis import component_phases, stick_onsets  # noqa: E402
-from hybridrill.options import SimulationOptions  # noqa: E402
-from hybridrill.testing import drillstring_models, rig_models, simulate_case  # noqa: E402
-
-# where scipy's flow raises, the kernel's returns NaN: the message differs (see below)
-del test_flow_that_cannot_be_evaluated_keeps_the_run_so_far  # noqa: F821
+from hybridrill.analysis import component_phases, stick_onsets
+from hybridrill.options import SimulationOptions
+from hybridrill.testing import drillstring_models, rig_models, simulate_case
 
 
 @pytest.fixture(autouse=True)
-def compiled_backend(monkeypatch):
-    """Every simulation in this module runs on the compiled backend by default."""
-    monkeypatch.setenv("HYBRIDRILL_BACKEND", "compiled")
+def scipy_backend(monkeypatch):
+    """Every simulation in this module that does not name a backend runs on scipy's."""
+    monkeypatch.setenv("HYBRIDRILL_BACKEND", "scipy")
 
 
 def _events(result):
@@ -55,10 +50,14 @@ def drillstring():
 
 @pytest.mark.parametrize("omega", [16.0, 17.0, 5.0])
 def test_same_mode_trace_as_scipy(drillstring, omega):
-    """Same modes, same edges, event times within 1e-6 s at rtol 1e-8 (the issue's target);
-    and, as the integrator is scipy's step for step, about the same work. (The trajectories
-    are compared with a tight reference below: pointwise, two runs whose events differ by
-    1e-7 s differ a lot right at the events.)"""
+    """Same modes, same edges, and event times as close to an rtol 1e-12 reference as scipy's.
+    At rtol 1e-8 the event times are known to a few 1e-6 s only (the angles are ~100 rad, and
+    1e-8 of them moves a break-away by ~1e-6 s): the two integrators take scipy's steps but
+    for rounding, and the rounding moves their events by that much (1.7e-6 s apart at
+    Omega = 16, each 2-4e-6 s from the reference). About the same work."""
+    reference = drillstring.simulate(
+        parameters={"Omega": omega}, rtol=1e-12, atol=1e-14, backend="scipy"
+    )
     runs = {
         backend: drillstring.simulate(
             parameters={"Omega": omega}, rtol=1e-8, atol=1e-10, backend=backend
@@ -67,12 +66,16 @@ def test_same_mode_trace_as_scipy(drillstring, omega):
     }
     scipy_run, compiled_run = runs["scipy"], runs["compiled"]
     assert compiled_run.status == scipy_run.status == "completed"
-    assert compiled_run.trace.modes == scipy_run.trace.modes
-    a, b = _events(scipy_run), _events(compiled_run)
-    assert [e for _, e in a] == [e for _, e in b]
-    assert max(abs(x - y) for (x, _), (y, _) in zip(a, b)) < 1e-6
-    # the same steps but for rounding: over long segments the step sequences drift apart a
-    # little (a few steps in hundreds)
+    assert compiled_run.trace.modes == scipy_run.trace.modes == reference.trace.modes
+    truth = _events(reference)
+    errors = {}
+    for backend, run in runs.items():
+        mine = _events(run)
+        assert [e for _, e in mine] == [e for _, e in truth]
+        errors[backend] = max(abs(x - y) for (x, _), (y, _) in zip(mine, truth))
+    assert max(errors.values()) < 5e-6
+    assert errors["compiled"] <= 2 * errors["scipy"] + 1e-6
+    # the same steps but for rounding: a few steps in hundreds
     assert compiled_run.counters.n_rhs == pytest.approx(scipy_run.counters.n_rhs, rel=0.02)
     assert compiled_run.counters.n_steps == pytest.approx(scipy_run.counters.n_steps, rel=0.02)
 
@@ -124,6 +127,22 @@ def test_dense_output_between_steps():
         assert b(2.5)[0] == pytest.approx(math.cos(2.5), abs=1e-6)
 
 
+def test_the_default_backend_is_the_compiled_one_where_it_can_be(monkeypatch):
+    from hybridrill.options import with_settings
+
+    monkeypatch.delenv("HYBRIDRILL_BACKEND")
+    assert SimulationOptions().backend == "compiled"
+    assert SimulationOptions(method="RK45").backend == "compiled"
+    assert SimulationOptions(method="LSODA").backend == "scipy"
+    assert with_settings(None, {"method": "Radau"}).backend == "scipy"  # chosen again
+    assert with_settings(SimulationOptions(), {"method": "BDF"}).backend == "scipy"
+    chosen = SimulationOptions(backend="compiled")
+    with pytest.raises(ModelError, match="compiled backend integrates with RK45 or DOP853"):
+        with_settings(chosen, {"method": "BDF"})  # chosen by the user: kept, and explained
+    monkeypatch.setenv("HYBRIDRILL_BACKEND", "scipy")
+    assert SimulationOptions().backend == "scipy"
+
+
 def test_unsupported_method_is_a_clear_error():
     with pytest.raises(ModelError, match="compiled backend integrates with RK45 or DOP853"):
         SimulationOptions(backend="compiled", method="LSODA")
@@ -131,60 +150,50 @@ def test_unsupported_method_is_a_clear_error():
         SimulationOptions(backend="fortran")
 
 
-def test_missing_numba_is_a_clear_error(monkeypatch):
-    import importlib.util
-
-    real = importlib.util.find_spec
-    monkeypatch.setattr(
-        importlib.util, "find_spec", lambda name, *a: None if name == "numba" else real(name, *a)
-    )
-    with pytest.raises(ModelError, match=r"pip install 'hybridrill\[fast\]'"):
-        SimulationOptions(backend="compiled")
-
-
-def test_flow_that_cannot_be_evaluated_stops_with_the_run_so_far():
-    """Where scipy's flow raises (``log`` of a negative number), the kernel's gives NaN: the
-    integrator rejects the steps until it cannot go on, and the run is kept up to there."""
-    from hybridrill import simulate
-
-    system = HybridAutomaton(
-        ["x", "y"], [Mode("m", {"x": "-1", "y": "log(x)"})], initial_state={"x": 1.0, "y": 0.0}
-    )
-    with pytest.raises(SolverError, match="step size") as caught:
-        simulate(system, 3.0, backend="compiled")
-    result = caught.value.result
-    assert result.status == "failed"
-    assert result.t_final == pytest.approx(1.0, abs=1e-6)
-    assert result.trajectory(0.5)[0] == pytest.approx(0.5)
-
-
-def test_kernels_are_cached_on_disk(tmp_path):
-    """A second process loads the model's numba callbacks from the cache, not compiles them."""
-    import json
+def test_kernels_are_cached_on_disk_by_content(tmp_path):
+    """A definition is compiled once per machine: the first process compiles the kernels of
+    the model's distinct definitions (saying so on stderr), a second loads them silently."""
     import subprocess
     import sys
 
+    from hybridrill.components import drillstring
+    from hybridrill.engine.layout import layout_of
+    from hybridrill.kernels.cache import kernel_dir
+
+    (tmp_path / "engine").symlink_to(kernel_dir().parent / "engine")  # the event loop: reused
     script = (
-        "import json; from hybridrill import load_model;"
-        "from hybridrill.compile import compile_automaton;"
-        "from hybridrill.compiled import kernel;"
-        f"m = load_model({str(EXAMPLES / 'spring_bit.toml')!r});"
-        "m.simulate(backend='compiled', t_end=5.0);"
-        "k = kernel(compile_automaton(m.automaton), m.automaton.initial_mode);"
-        "print(json.dumps([k.module.flow.cache_hits, k.module.event_values.cache_hits]))"
+        "from hybridrill import simulate; from hybridrill.components import drillstring;"
+        "r = simulate(drillstring(4).compose(), 5.0); print(r.counters.n_transitions)"
     )
-    env = {**os.environ, "HYBRIDRILL_CACHE": str(tmp_path)}
-    hits = [
-        json.loads(
-            subprocess.run(
-                [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
-            ).stdout
+    env = {k: v for k, v in os.environ.items() if k != "HYBRIDRILL_QUIET"}
+    env["HYBRIDRILL_CACHE"] = str(tmp_path)
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True
         )
         for _ in range(2)
     ]
-    assert hits == [[0, 0], [1, 1]]  # compiled by the first process, loaded by the second
-    kernels = tmp_path / "kernels"
-    assert len(list(kernels.glob("hybridrill_kernel_*.py"))) == 1
+    assert runs[0].stdout == runs[1].stdout
+    compiled = [line for line in runs[0].stderr.splitlines() if "compiling the kernel" in line]
+    # one kernel per distinct definition, however many instances it has
+    layout = layout_of(drillstring(4).compose())
+    distinct = {layout.kernel(i).key for i in range(len(layout.names))}
+    assert len(layout.names) > len(distinct)
+    assert len(compiled) == len(distinct)
+    assert len(list((tmp_path / "kernels").glob("hybridrill_kernel_*.py"))) == len(distinct)
+    assert "compiling" not in runs[1].stderr
+
+
+def test_identical_components_share_one_kernel():
+    from hybridrill.components import drillstring, inertia
+    from hybridrill.engine.layout import layout_of
+    from hybridrill.kernels.cache import kernel_of
+
+    assert kernel_of(inertia().automaton) is kernel_of(inertia().automaton)
+    layout = layout_of(drillstring(6).compose())
+    definitions = set(layout.inst[:, 0].tolist())
+    assert len(layout.names) > len(definitions)  # instances of one definition share it
+    assert len(definitions) == len({layout.kernel(i).key for i in range(len(layout.names))})
 
 
 def test_command_line_and_model_file_choose_the_backend(tmp_path, capsys):
@@ -259,33 +268,25 @@ def test_every_case_of_the_paper_takes_the_same_edges_on_both_backends():
 
 
 # -- the compiled event loop ---------------------------------------------------------------------
-def _kernel_of(automaton):
-    from hybridrill.compile import compile_automaton
-    from hybridrill.compiled import kernel
-
-    return kernel(compile_automaton(automaton), automaton.initial_mode)
-
-
 def test_the_event_loop_runs_a_whole_drillstring_run_in_one_call(drillstring):
     result = drillstring.simulate(parameters={"Omega": 16.0}, backend="compiled")
-    stats = _kernel_of(drillstring.automaton).stats
-    before = dict(stats)
-    again = drillstring.simulate(parameters={"Omega": 16.0}, backend="compiled")
-    assert stats["calls"] == before["calls"] + 1  # one call of the loop for the whole run
-    assert all(stats[k] == before[k] for k in stats if k != "calls")  # no hand-back
+    assert result.counters.n_calls == 1  # the whole run, every event, in one call
     assert result.counters.n_transitions > 40
+    again = drillstring.simulate(parameters={"Omega": 16.0}, backend="compiled")
     assert _events(again) == _events(result)  # and deterministic
+    by_scipy = drillstring.simulate(parameters={"Omega": 16.0}, backend="scipy")
+    assert by_scipy.counters.n_calls == by_scipy.counters.n_segments + 1  # one per segment
 
 
-def test_a_sliding_motion_is_handed_back_to_python_and_matches_scipy():
+def test_a_sliding_motion_runs_in_the_loop_and_matches_scipy():
     system = HybridAutomaton(
         ["x"], [Mode("m", {"x": "-sign(x) + 2*sin(t)"})], initial_state={"x": 0.1}
     )
     runs = {
         b: simulate(system, 6.0, rtol=1e-10, atol=1e-12, backend=b) for b in ("scipy", "compiled")
     }
-    assert _kernel_of(system).stats["sliding"] >= 1
     a, b = runs["scipy"], runs["compiled"]
+    assert b.counters.n_calls == 1
     assert a.counters.n_crossings == b.counters.n_crossings > 2
     np.testing.assert_allclose(
         [s.t_end for s in b.trace], [s.t_end for s in a.trace], rtol=0, atol=1e-9
@@ -296,8 +297,8 @@ def test_a_sliding_motion_is_handed_back_to_python_and_matches_scipy():
 
 @pytest.mark.parametrize("e", [0.5, 0.8])
 def test_zeno_found_in_the_loop_is_diagnosed_as_on_scipy(e):
-    """The loop hands a run that reaches the event-rate limit back to Python with the event
-    window it had: the run stops at the same impact, with the same diagnosis."""
+    """The event-rate limit is one rule of the loop: the run stops at the same impact, with the
+    same diagnosis, on both backends."""
     from test_closed_forms import ball
 
     stops = {}
@@ -306,16 +307,16 @@ def test_zeno_found_in_the_loop_is_diagnosed_as_on_scipy(e):
         with pytest.raises(ZenoError) as caught:
             simulate(automaton, 10.0, rtol=1e-10, atol=1e-12, backend=backend)
         stops[backend] = caught.value.result
-    assert _kernel_of(automaton).stats["event limit"] == 1
     a, b = stops["scipy"], stops["compiled"]
+    assert b.counters.n_calls == 1
     assert len(b.trace) == len(a.trace)
     assert b.message.split("cycling:")[1] == a.message.split("cycling:")[1] == " fall->fall (50x)"
     np.testing.assert_allclose(b.trace.times(), a.trace.times(), rtol=0, atol=1e-9)
 
 
 def test_an_event_rate_limit_on_surface_crossings_names_them_as_on_scipy():
-    """The window the loop hands over names restarts as Python does (the crossings are kept
-    per event, not as bits, so a mode may have any number of surfaces)."""
+    """The event window names the restarts (the crossings are kept per event, not as bits, so
+    a mode may have any number of surfaces)."""
     oscillator = HybridAutomaton(
         ["x", "v"],
         [Mode("m", {"x": "v", "v": "-400*x - 0.01*sign(v)"})],
@@ -326,7 +327,6 @@ def test_an_event_rate_limit_on_surface_crossings_names_them_as_on_scipy():
         with pytest.raises(ZenoError) as caught:
             simulate(oscillator, 100.0, max_event_rate=5.0, backend=backend)
         stops[backend] = caught.value.result
-    assert _kernel_of(oscillator).stats["event limit"] == 1
     a, b = stops["scipy"], stops["compiled"]
     assert a.counters.n_crossings == b.counters.n_crossings == 50
     assert b.message.endswith("cycling: surface sign(v) (50x)")
@@ -358,22 +358,19 @@ def test_simulate_many_gives_what_simulate_gives():
         simulate_many(automaton, 1.0, [{"e": 0.5}, {"E": 0.5}], backend="compiled")
 
 
-def test_a_sweep_batch_is_one_compiled_call_with_the_rows_of_single_runs():
-    from hybridrill.sweep import _model, run_point, run_points
+def test_a_sweep_batch_gives_the_rows_of_single_runs():
+    from hybridrill.sweep import run_point, run_points
 
     path = str(EXAMPLES / "navarro2004.toml")
     points = [{"Omega": omega, "Wob0": 1.0} for omega in (8.0, 16.0, 17.0)]
     settings = {"backend": "compiled"}
     alone = [run_point(path, p, t_end=40.0, settings=settings) for p in points]
-    kernel_stats = _kernel_of(_model(path).automaton).stats
-    calls = kernel_stats["calls"]
     batch = run_points(path, points, t_end=40.0, settings=settings)
-    assert kernel_stats["calls"] == calls + len(points)  # the loops of the batch, in one call
     for one, row in zip(alone, batch):
         assert {k: v for k, v in row.items() if k != "wall_s"} == pytest.approx(
             {k: v for k, v in one.items() if k != "wall_s"}, nan_ok=True
         )
-    # an invalid point: the batch falls back to single runs, and only that point fails
+    # an invalid point: only that point fails
     bad = {"Omega": 16.0, "bit.Jb": -1.0}  # violates Jb > 0
     rows = run_points(path, [points[0], bad], t_end=40.0, settings=settings)
     assert rows[0]["status"] == "completed"
@@ -399,15 +396,12 @@ def test_the_compiled_loop_takes_the_edges_scipy_takes(case):
 def test_a_long_run_pauses_the_loop_and_goes_on_unchanged(drillstring):
     """After ``CHUNK`` steps the loop returns at a checkpoint, so that its records do not pile
     up in memory; the run goes on from there as if nothing had happened."""
-    from hybridrill.compiled.loop import CHUNK
+    from hybridrill.engine.state import CHUNK
 
-    stats = _kernel_of(drillstring.automaton).stats
     settings = dict(parameters={"Omega": 16.0}, t_end=1400.0, rtol=1e-8, atol=1e-10)
-    before = dict(stats)
     compiled_run = drillstring.simulate(backend="compiled", **settings)
     assert compiled_run.counters.n_steps > CHUNK
-    assert stats["calls"] - before["calls"] >= 2  # it paused, and did not hand back
-    assert all(stats[reason] == before[reason] for reason in stats if reason != "calls")
+    assert compiled_run.counters.n_calls >= 2  # it paused
     scipy_run = drillstring.simulate(backend="scipy", **settings)
     a, b = _events(scipy_run), _events(compiled_run)
     assert [e for _, e in b] == [e for _, e in a]

@@ -47,13 +47,17 @@ class Argument:
         A single symbol (a scalar argument) or the symbols of a vector argument, in order.
     array : bool
         Whether a vector argument is a NumPy array (read with ``tolist()``) rather than a tuple.
+    offset : str, optional
+        The name of an argument holding where this vector's entries start in a larger one
+        (entry ``i`` is then read as ``x[xo + i]``).
     """
 
-    def __init__(self, name: str, symbols, array: bool = False):
+    def __init__(self, name: str, symbols, array: bool = False, offset: str | None = None):
         self.name = name
         self.scalar = isinstance(symbols, sp.Basic)
         self.symbols = (symbols,) if self.scalar else tuple(symbols)
         self.array = array
+        self.offset = offset
 
 
 def statements(
@@ -89,7 +93,8 @@ def statements(
             lines.append(f"{prefix}_{a} = {arg.name}.tolist()")
             source = f"{prefix}_{a}"
         for i, symbol in wanted:
-            lines.append(f"{symbol} = {source}[{i}]")
+            index = f"{arg.offset} + {i}" if arg.offset else f"{i}"
+            lines.append(f"{symbol} = {source}[{index}]")
     for symbol, value in replacements:
         lines.append(f"{symbol} = {_PRINTER.doprint(value)}")
     return lines, [_PRINTER.doprint(e) for e in reduced]

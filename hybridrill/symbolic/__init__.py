@@ -17,8 +17,8 @@ import sympy as sp
 from sympy.core.function import AppliedUndef
 from sympy.logic.boolalg import Boolean, BooleanAtom
 
-from .errors import ModelError
-from .io.expressions import parse_condition, parse_expression
+from ..errors import ModelError
+from .expressions import parse_condition, parse_expression
 
 __all__ = [
     "t",
@@ -28,6 +28,9 @@ __all__ = [
     "check_expression",
     "canonical_symbols",
     "condition_text",
+    "magnitude",
+    "relax",
+    "negate",
 ]
 
 t = sp.Symbol("t")
@@ -60,7 +63,7 @@ SUPPORTED_FUNCTIONS: tuple[type, ...] = (
 def to_expr(value: object, path: Sequence[str] = ()) -> sp.Expr:
     """Turn a number, a sympy expression or an expression string into a sympy expression.
 
-    Strings are parsed by :func:`hybridrill.io.expressions.parse_expression` (never by
+    Strings are parsed by :func:`hybridrill.symbolic.expressions.parse_expression` (never by
     :func:`eval` or :func:`sympy.sympify`).
 
     Raises
@@ -160,3 +163,45 @@ def condition_text(condition: sp.Basic) -> str:
     if isinstance(condition, sp.Or):
         return " or ".join(f"({condition_text(a)})" for a in condition.args)
     return sp.sstr(condition)
+
+
+def magnitude(expr: sp.Expr) -> sp.Expr:
+    """The scale of ``expr`` for zero tests: the sum of the absolute values of its terms."""
+    terms = expr.args if isinstance(expr, sp.Add) else (expr,)
+    return sp.Add(*(sp.Abs(term) for term in terms))
+
+
+def relax(cond: sp.Basic, tol: sp.Symbol) -> sp.Basic:
+    """Turn every relation ``a < b`` of a condition into ``a - b <= tol*(1 + |a| + |b|)``.
+
+    Negations are pushed down to the relations first (``not a < b`` is ``a >= b``), so that
+    the tolerance always relaxes the condition.
+    """
+    if isinstance(cond, sp.Not):
+        return relax(negate(cond.args[0]), tol)
+    if isinstance(cond, sp.core.relational.Relational):
+        lhs, rhs = cond.lhs, cond.rhs
+        slack = tol * (1 + magnitude(lhs) + magnitude(rhs))
+        if isinstance(cond, (sp.StrictLessThan, sp.LessThan)):
+            return sp.Le(lhs - rhs, slack)
+        if isinstance(cond, (sp.StrictGreaterThan, sp.GreaterThan)):
+            return sp.Ge(lhs - rhs, -slack)
+        if isinstance(cond, sp.Ne):
+            return sp.true  # within the tolerance of any point, some point differs
+        return sp.Le(sp.Abs(lhs - rhs), slack)
+    if isinstance(cond, (sp.And, sp.Or)):
+        return cond.func(*(relax(a, tol) for a in cond.args))
+    return cond
+
+
+def negate(cond: sp.Basic) -> sp.Basic:
+    """``not cond`` with the negation pushed down to the relations (De Morgan)."""
+    if isinstance(cond, sp.Not):
+        return cond.args[0]
+    if isinstance(cond, sp.core.relational.Relational):
+        return cond.negated
+    if isinstance(cond, sp.And):
+        return sp.Or(*(negate(a) for a in cond.args))
+    if isinstance(cond, sp.Or):
+        return sp.And(*(negate(a) for a in cond.args))
+    return sp.Not(cond)

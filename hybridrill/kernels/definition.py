@@ -1,0 +1,270 @@
+"""The symbolic preparation of one component definition for its kernel.
+
+A *definition* is the automaton of a component type (the automaton of a
+:class:`~hybridrill.ports.Subsystem`, or a raw automaton, which is a component of its own).
+Every instance of it in a composition runs the same kernel (:mod:`hybridrill.kernels.source`)
+on its own slices of the state, input, parameter and branch vectors. For each mode,
+:class:`Definition` derives from the expressions as the user wrote them:
+
+* the **frozen** flow, outputs and guards, with every discontinuity (``sign``, ``Abs``,
+  ``Min``, ...) replaced by a branch symbol, and the discontinuity **surfaces**
+  (:func:`hybridrill.guards.surfaces.freeze`);
+* their total time derivatives along the flow, first and second order, written in symbols for
+  the derivatives of the state (``xd``, ``xdd``) and of the inputs (``ud``, ``udd``): the
+  event loop evaluates them component by component, in the order of the port graph, so that
+  the chain rule runs through the graph at run time and no product of modes is ever formed;
+* the scales of the zero tolerances, the conditions, the relaxed invariant, the resets, and
+  the size of each surface's jump where it depends on the parameters only;
+* for each surface: whether it varies during a run, whether the mode's expressions are affine
+  in its branch (so that the state may slide along it), and the branches it is multiplied by.
+
+The work is done once per distinct definition: :func:`content_key` names a definition by its
+content, and the kernel cache (:mod:`hybridrill.kernels.cache`) keeps what was made from it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import sympy as sp
+
+from ..automaton import Edge, HybridAutomaton
+from ..guards.surfaces import Surface, freeze
+from ..symbolic import magnitude, relax
+from ..symbolic import t as TIME
+
+__all__ = ["Definition", "ModeExpressions", "SurfaceInfo", "content_key"]
+
+
+def content_key(automaton: HybridAutomaton) -> str:
+    """A name for ``automaton`` as a definition: the hash of everything its kernel depends on
+    (states, parameters, inputs and outputs by name and position, every mode's flow, outputs
+    and invariant, every edge), not of its defaults. Two automata with the same key run the
+    same kernel."""
+    lines = [
+        "states " + " ".join(automaton.states),
+        "parameters " + " ".join(automaton.parameters),
+        "inputs " + " ".join(automaton.inputs),
+        "outputs " + " ".join(automaton.output_names),
+    ]
+    for mode in automaton.modes.values():
+        lines.append(f"mode {mode.name}")
+        lines += [f"  d {s} {sp.srepr(mode.flow[s])}" for s in automaton.states]
+        lines += [f"  y {o} {sp.srepr(mode.outputs[o])}" for o in automaton.output_names]
+        lines.append(f"  invariant {sp.srepr(mode.invariant)}")
+    for edge in automaton.edges:
+        lines.append(
+            f"edge {edge.label} {edge.source} {edge.target} {sp.srepr(edge.guard)} "
+            f"{edge.direction} {edge.priority} {sp.srepr(edge.condition)} {edge.sync}"
+        )
+        lines += [
+            f"  reset {s} {sp.srepr(edge.reset[s])}" for s in automaton.states if s in edge.reset
+        ]
+    return hashlib.sha256("\n".join(lines).encode()).hexdigest()[:24]
+
+
+@dataclass(frozen=True)
+class SurfaceInfo:
+    """What the event loop needs to know of one discontinuity surface of a mode.
+
+    Attributes
+    ----------
+    origin : str
+        The discontinuous term it comes from, for diagnoses (``"sign(omega)"``).
+    dynamic : bool
+        Whether it depends on time, the state or the inputs (else it is constant in a run and
+        needs no event).
+    affine : bool
+        Whether the mode's flow and outputs are affine in its branch (then a state that the
+        flow pushes onto it from both sides slides along it).
+    coupled : int
+        Bit ``k`` set: some expression multiplies this branch by the branch of surface ``k``.
+    """
+
+    origin: str
+    dynamic: bool
+    affine: bool
+    coupled: int
+
+
+class ModeExpressions:
+    """The expressions of one mode of a definition, as its kernel evaluates them.
+
+    Attributes
+    ----------
+    name : str
+    edges : tuple of Edge
+        The edges leaving the mode, in declaration order (index ``j`` of the kernel).
+    surfaces : list of Surface
+    branches : tuple of sympy.Dummy
+        One branch symbol per surface: the entries of the instance's branch vector ``s``.
+    flow, outputs, raw : list of sympy.Expr
+        Frozen: the flow, the outputs, and the raw event functions (the guards of ``edges``,
+        then the surfaces; an edge without a guard has the constant 0 there).
+    flow_rates, output_rates, output_rates2, raw_rates, raw_rates2 : list of sympy.Expr
+        Total time derivatives (see the module docstring).
+    exact_outputs : list of sympy.Expr
+        The outputs as written (not frozen), for signals sampled after a run.
+    sizes : list of sympy.Expr
+        The scales of the zero tolerances: of each guard as written, then of each surface.
+    conditions : list of sympy.Basic
+        The edges' conditions (``true`` without one).
+    invariant : sympy.Basic or None
+        The invariant relaxed by the tolerance symbol :attr:`Definition.tol`.
+    resets : list of tuple of sympy.Expr or None
+        The whole new local state of each edge, ``None`` for an edge without a reset.
+    jumps : list of sympy.Expr
+        Per surface, the size of its jump where it depends on the parameters only, else -1.
+    surface_info : list of SurfaceInfo
+    """
+
+    def __init__(self, definition: Definition, name: str):
+        a = definition.automaton
+        mode = a.modes[name]
+        self.name = name
+        self._parameters = set(definition.p)
+        self.edges: tuple[Edge, ...] = a.edges_from(name)
+        flow = [mode.flow[s] for s in a.states]
+        outputs = [mode.outputs[o] for o in a.output_names]
+        guards = [sp.Integer(0) if e.guard is None else e.guard for e in self.edges]
+        frozen, self.surfaces = freeze([*flow, *outputs, *guards])
+        n_x, n_y = len(flow), len(outputs)
+        self.flow = frozen[:n_x]
+        self.outputs = frozen[n_x : n_x + n_y]
+        guards_frozen = frozen[n_x + n_y :]
+        self.branches = tuple(s.branch for s in self.surfaces)
+        self.raw = [*guards_frozen, *(s.expr for s in self.surfaces)]
+        d = definition
+        self.flow_rates = [d.rate(e) for e in self.flow]
+        self.output_rates = [d.rate(e) for e in self.outputs]
+        self.output_rates2 = [d.rate(e, second=True) for e in self.output_rates]
+        self.raw_rates = [d.rate(e) for e in self.raw]
+        self.raw_rates2 = [d.rate(e, second=True) for e in self.raw_rates]
+        self.exact_outputs = outputs
+        self.sizes = [
+            *(sp.Integer(0) if e.guard is None else magnitude(e.guard) for e in self.edges),
+            *(magnitude(s.expr) for s in self.surfaces),
+        ]
+        self.conditions = [sp.true if e.condition is None else e.condition for e in self.edges]
+        self.invariant = None if mode.invariant is None else relax(mode.invariant, d.tol)
+        self.invariant_text = "" if mode.invariant is None else sp.sstr(mode.invariant)
+        self.resets = [
+            tuple(e.reset.get(s, a.symbols[s]) for s in a.states) if e.reset else None
+            for e in self.edges
+        ]
+        self.jumps = self._jumps([*self.flow, *self.outputs, *guards_frozen])
+        self.surface_info = self._surface_info(d)
+
+    def _jumps(self, exprs: Sequence[sp.Expr]) -> list[sp.Expr]:
+        """Per surface, the size of its jump: the sum over the flow, the outputs, the guards and
+        the other surfaces ``e`` of ``|de/ds_i|`` where ``e`` is affine in the branch, else of
+        ``|e(s_i = +1) - e(s_i = -1)|`` and ``|e(s_i = 0) - e(s_i = -1)|``; -1 where that
+        depends on time, the state, the inputs or other branches (never inert)."""
+        sizes = []
+        for i, branch in enumerate(self.branches):
+            others = [s.expr for k, s in enumerate(self.surfaces) if k != i]
+            terms = []
+            for e in [*exprs, *others]:
+                if not e.has(branch):
+                    continue
+                slope = sp.diff(e, branch)
+                if e.is_polynomial(branch) and not slope.has(branch):  # affine in the branch
+                    terms.append(slope)  # (the jump is twice the slope)
+                    continue
+                low = e.subs(branch, -1)
+                terms += [sp.expand(e.subs(branch, 1) - low), sp.expand(e.subs(branch, 0) - low)]
+            if any(term.free_symbols - self._parameters for term in terms):
+                sizes.append(sp.Integer(-1))
+            else:
+                sizes.append(sp.Add(*(sp.Abs(term) for term in terms)))
+        return sizes
+
+    def _surface_info(self, d: Definition) -> list[SurfaceInfo]:
+        varying = {TIME, *d.x, *d.u}
+        smooth = [*self.flow, *self.outputs]
+        info = []
+        for i, (surface, branch) in enumerate(zip(self.surfaces, self.branches)):
+            affine = True
+            coupled = 0
+            for e in smooth:
+                if not e.has(branch):
+                    continue
+                if not e.is_polynomial(branch) or sp.degree(e, branch) > 1:
+                    affine = False
+                    continue
+                slope = sp.diff(e, branch)
+                for k, other in enumerate(self.branches):
+                    if k != i and slope.has(other):
+                        coupled |= 1 << k
+            dynamic = bool(surface.expr.free_symbols & varying)
+            info.append(SurfaceInfo(surface.origin, dynamic, affine, coupled))
+        return info
+
+
+class Definition:
+    """The symbolic preparation of a definition (see the module docstring).
+
+    Parameters
+    ----------
+    automaton : HybridAutomaton
+        The definition: a validated automaton, open (with inputs and outputs) or not.
+
+    Attributes
+    ----------
+    automaton : HybridAutomaton
+    key : str
+        :func:`content_key` of the automaton.
+    x, xd, xdd : tuple of sympy.Symbol
+        The states and the symbols of their first and second time derivatives.
+    u, ud, udd : tuple of sympy.Symbol
+        The inputs and the symbols of their derivatives.
+    p : tuple of sympy.Symbol
+        The parameters.
+    tol : sympy.Symbol
+        The tolerance of the relaxed invariants.
+    modes : list of ModeExpressions
+        In declaration order (index ``m`` of the kernel).
+    """
+
+    def __init__(self, automaton: HybridAutomaton):
+        self.automaton = automaton
+        self.key = content_key(automaton)
+        a = automaton
+        self.x = tuple(a.symbols[s] for s in a.states)
+        self.u = tuple(a.symbols[i] for i in a.inputs)
+        self.p = tuple(a.symbols[p] for p in a.parameters)
+        self.xd = tuple(sp.Dummy(f"d_{s}") for s in a.states)
+        self.xdd = tuple(sp.Dummy(f"dd_{s}") for s in a.states)
+        self.ud = tuple(sp.Dummy(f"d_{i}") for i in a.inputs)
+        self.udd = tuple(sp.Dummy(f"dd_{i}") for i in a.inputs)
+        self.tol = sp.Dummy("tol")
+        self._next = {
+            **dict(zip(self.x, self.xd)),
+            **dict(zip(self.xd, self.xdd)),
+            **dict(zip(self.u, self.ud)),
+            **dict(zip(self.ud, self.udd)),
+        }
+        self.modes: list[ModeExpressions] = []
+        self.modes = [ModeExpressions(self, name) for name in a.modes]
+
+    def rate(self, expr: sp.Expr, second: bool = False) -> sp.Expr:
+        """The total time derivative of ``expr`` with its branches constant: ``dexpr/dt`` plus
+        the derivative by each state times its rate symbol and by each input times its rate
+        symbol; with ``second``, also by each rate symbol times the second-order symbol (to
+        differentiate a first derivative once more)."""
+        total = sp.diff(expr, TIME)
+        for symbol in expr.free_symbols:
+            following = self._next.get(symbol)
+            if following is None:
+                continue
+            if not second and (symbol in self.xd or symbol in self.ud):
+                continue
+            total += sp.diff(expr, symbol) * following
+        return total
+
+    @property
+    def surfaces(self) -> list[list[Surface]]:
+        """The surfaces of each mode."""
+        return [m.surfaces for m in self.modes]
