@@ -34,9 +34,10 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
+from typing import cast
 
 import sympy as sp
 
@@ -157,8 +158,8 @@ class Edge:
         (``guard=None``): it then fires only with a partner.
     """
 
-    source: str
-    target: str
+    source: Hashable  # a mode's name; a mode key of a composition (a tuple) for its product
+    target: Hashable
     guard: sp.Expr | None
     direction: str
     reset: Mapping[str, sp.Expr] = field(default_factory=dict)
@@ -220,6 +221,10 @@ class Edge:
         if self.priority:
             line += f", priority {self.priority}"
         return [line, *(f"  reset {s} := {sp.sstr(e)}" for s, e in self.reset.items())]
+
+
+# the compiled test of Automaton.constraints_hold: parameter values -> whether each holds
+_ConstraintTest = Callable[[tuple[float, ...]], list[bool]]
 
 
 class Automaton:
@@ -295,12 +300,16 @@ class Automaton:
         :meth:`check_parameter_values` says which condition fails."""
         if not self.constraints:
             return True
-        test = self.__dict__.get("_constraint_test")
+        test: _ConstraintTest | None = self.__dict__.get("_constraint_test")
         if test is None:
             from .symbolic.codegen import Argument, generate
 
-            test = generate(
-                [Argument("p", self.parameter_symbols)], list(self.constraints), "constraints"
+            # generate() of a list of conditions makes a function returning a list of bools
+            test = cast(
+                _ConstraintTest,
+                generate(
+                    [Argument("p", self.parameter_symbols)], list(self.constraints), "constraints"
+                ),
             )
             self.__dict__["_constraint_test"] = test
         try:
@@ -426,21 +435,19 @@ class HybridAutomaton(Automaton):
         return condition
 
     # -- the interface used by the compiler and the simulator -------------------------------
-    def mode(self, key: str) -> Mode:
+    def mode(self, key: Hashable) -> Mode:
         """The mode named ``key``."""
-        try:
+        if isinstance(key, str) and key in self.modes:
             return self.modes[key]
-        except (KeyError, TypeError):
-            raise ModelError(_unknown("mode", key, self.modes)) from None
+        raise ModelError(_unknown("mode", key, self.modes))
 
-    def edges_from(self, key: str) -> tuple[Edge, ...]:
+    def edges_from(self, key: Hashable) -> tuple[Edge, ...]:
         """The edges that leave mode ``key``, in declaration order."""
-        self.mode(key)
-        return self._edges_from[key]
+        return self._edges_from[self.mode(key).name]
 
-    def mode_label(self, key: str) -> dict[str, str]:
+    def mode_label(self, key: Hashable) -> dict[str, str]:
         """The mode ``key`` as ``{component: mode name}`` (here ``{"main": key}``)."""
-        return {"main": key}
+        return {"main": str(key)}
 
     # -- validation --------------------------------------------------------------------------
     def _checked(self, expr: sp.Basic, path: Sequence[str], condition: bool = False) -> sp.Basic:

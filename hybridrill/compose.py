@@ -104,7 +104,10 @@ class Composition(Automaton):
             level[node] = 1 + max(above, default=-1) if node in outputs else max(above, default=-1)
         self.order = tuple(node for node in level if node in outputs)
         self.levels = {node: level[node] for node in self.order}
-        states, parameters, output_names, initial = [], dict(graph.parameters), [], {}
+        states: list[str] = []
+        output_names: list[str] = []
+        parameters: dict[str, float] = dict(graph.parameters)
+        initial: dict[str, float] = {}
         for part in self.parts:
             a, c = part.automaton, part.name
             states.extend(f"{c}.{s}" for s in a.states)
@@ -122,7 +125,7 @@ class Composition(Automaton):
         self.initial_state = initial
         self.initial_mode = tuple(p.automaton.initial_mode for p in self.parts)
         self._static = {p.name: self._static_substitution(p) for p in self.parts}
-        self._values = None  # the numeric map of part_values, made on first use
+        self._values: tuple | None = None  # the numeric map of part_values, made on first use
         self._held: tuple | None = None  # the last parameter values that met the constraints
         self.check_parameter_values(self.parameters)
         self._modes: dict[tuple, Mode] = {}
@@ -268,7 +271,7 @@ class Composition(Automaton):
         return self._edges[key]
 
     def mode_label(self, key: Hashable) -> dict[str, str]:
-        return dict(zip(self.components, key))
+        return dict(zip(self.components, self.check_key(key)))
 
     @property
     def built_modes(self) -> tuple[tuple, ...]:

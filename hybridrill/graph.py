@@ -255,7 +255,7 @@ class PortGraph:
                 driver = self.driver(name, port.name)
                 source = ".".join(driver) if driver else f"default {port.default:g}"
                 lines.append(f"  {'':<{width}}   >- {port.name:<14} {port.kind:<8} <- {source}")
-            targets = {}
+            targets: dict[str, list[str]] = {}
             for _, c_in, data in self.graph.out_edges(name, data=True):
                 targets.setdefault(data["source"], []).append(f"{c_in}.{data['target']}")
             for port in sub.outputs.values():

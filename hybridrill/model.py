@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any, cast
 
-from .automaton import Automaton
+from .automaton import Automaton, HybridAutomaton
 from .errors import ModelError
 from .graph import PortGraph
 from .result import Result
@@ -49,7 +50,9 @@ class Model:
         a = self.automaton
         size = f"{len(a.states)} states, {len(a.parameters)} parameters"
         if self.graph is None:
-            return f"{size}, {len(a.modes)} modes, {len(a.edges)} edges"
+            # a model without a port graph is the raw form: an explicit automaton
+            explicit = cast(HybridAutomaton, a)
+            return f"{size}, {len(explicit.modes)} modes, {len(explicit.edges)} edges"
         modes = sum(len(sub.automaton.modes) for sub in self.graph.components.values())
         return (
             f"{len(self.graph.components)} components, {len(self.graph.connections)} "
@@ -63,7 +66,11 @@ class Model:
 
     def options(self, **overrides: object) -> SimulationOptions:
         """The simulation settings of the file, with ``overrides`` applied."""
-        values = {**self.settings, **{k: v for k, v in overrides.items() if v is not None}}
+        # the settings are checked by SimulationOptions itself (a ModelError for a wrong type)
+        values: dict[str, Any] = {
+            **self.settings,
+            **{k: v for k, v in overrides.items() if v is not None},
+        }
         return SimulationOptions(**values)
 
     def simulate(

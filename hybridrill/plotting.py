@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -19,6 +20,10 @@ import numpy as np  # noqa: E402
 from .analysis import component_phases  # noqa: E402
 from .result import Result  # noqa: E402
 from .signals import signals  # noqa: E402
+
+if TYPE_CHECKING:
+    from matplotlib.artist import Artist
+    from matplotlib.typing import ColorType
 
 __all__ = [
     "Panel",
@@ -118,7 +123,7 @@ def plot_panels(
         Uniform samples of the run (the solver's steps are added, so kinks are drawn sharp).
     """
     times = np.union1d(np.linspace(result.t_start, result.t_final, samples), result.t)
-    names = []
+    names: list[str] = []
     for panel in panels:
         for p in (panel, panel.inset):
             if p is not None:
@@ -238,7 +243,9 @@ def stability_map(
     for x, y, label in marks:
         ax.plot(x, y, "wo", ms=7, mec="k")
         ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, 4), fontsize=8)
-    handles = [matplotlib.patches.Patch(color=CLASS_COLOURS[c], label=c) for c in classes]
+    handles: list[Artist] = [
+        matplotlib.patches.Patch(color=CLASS_COLOURS[c], label=c) for c in classes
+    ]
     if boundary and model is not None and xname == "Omega":
         handles.append(matplotlib.lines.Line2D([], [], color="k", lw=2, label="Hopf boundary"))
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
@@ -274,10 +281,10 @@ def _timeline(ax, result: Result) -> None:
     ] or list(result.automaton.components)
     palette = [plt.get_cmap("tab10")(i) for i in (0, 4, 5, 6, 7, 8, 9)]  # not the mode colours
     seen: dict[str, int] = {}
-    legend: dict[str, object] = {}
+    legend: dict[str, ColorType] = {}
     for row, component in enumerate(components):
         for phase in component_phases(result.trace, component):
-            colour = MODE_COLOURS.get(phase.mode)
+            colour: ColorType | None = MODE_COLOURS.get(phase.mode)
             if colour is None:
                 colour = palette[seen.setdefault(phase.mode, len(seen)) % len(palette)]
             ax.broken_barh([(phase.t_start, phase.duration)], (row - 0.4, 0.8), color=colour)

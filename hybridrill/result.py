@@ -15,6 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .automaton import Automaton
 from .trace import ModeTrace
 
 __all__ = ["Piece", "Trajectory", "Counters", "Result"]
@@ -284,7 +285,7 @@ class Result:
         ``compile_s`` (kernels compiled during this run) and ``simulate_s`` (the rest).
     """
 
-    automaton: object
+    automaton: Automaton
     parameters: Mapping[str, float]
     t_start: float
     t_end: float

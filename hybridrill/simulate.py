@@ -164,14 +164,17 @@ def simulate_many(
 
 
 def _span(t_start: object, t_end: object) -> tuple[float, float]:
+    span = []
     for name, value in (("t_start", t_start), ("t_end", t_end)):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ModelError(f"expected a number, got {value!r}", (name,))
         if not math.isfinite(value):
             raise ModelError(f"expected a finite number, got {value!r}", (name,))
-    if not t_end > t_start:
-        raise ModelError(f"t_end ({t_end}) must be later than t_start ({t_start})", ("t_end",))
-    return float(t_start), float(t_end)
+        span.append(float(value))
+    start, end = span
+    if not end > start:
+        raise ModelError(f"t_end ({end:g}) must be later than t_start ({start:g})", ("t_end",))
+    return start, end
 
 
 def _values(names, defaults, overrides, kind: str) -> dict[str, float]:
@@ -589,10 +592,10 @@ def _diagnose(run: _Run) -> tuple[type[SimulationStopped], str]:
         kernel = layout.kernel(i)
         xo, nx = layout.inst[i, 1], layout.inst[i, 2]
         after = run.M["after"][xo : xo + nx].tolist()
-        names = [s if layout.single else f"{layout.names[i]}.{s}" for s in kernel.states]
+        states = [s if layout.single else f"{layout.names[i]}.{s}" for s in kernel.states]
         return SolverError, (
             f"the reset of edge {label!r} at t = {t:.12g} gives a non-finite state "
-            f"({dict(zip(names, after))}); the run is kept up to the state before it"
+            f"({dict(zip(states, after))}); the run is kept up to the state before it"
         )
     if reason == S.STOP_SOLVER:
         bad = float(A["bad"][0])

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import weakref
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +23,7 @@ import sympy as sp
 from scipy.optimize import brentq, fsolve
 
 from .automaton import Automaton
+from .compose import Composition
 from .errors import ModelError
 from .symbolic import t as TIME
 
@@ -75,7 +76,7 @@ class SteadySlip:
 
 
 def _slip_mode(automaton: Automaton, choices: Mapping[str, str]) -> Hashable:
-    if getattr(automaton, "components", ("main",)) == ("main",):
+    if not isinstance(automaton, Composition) or automaton.components == ("main",):
         raise ModelError("steady-slip analysis needs a model of components (a port graph)")
     key = []
     for component in automaton.components:
@@ -125,7 +126,8 @@ class Linearisation:
         unknowns = [v for v in variables if v not in speeds]
         self._unknowns = [variables.index(v) for v in unknowns]
         equations = [r.xreplace(speeds) for r in rates[len(lags) :]]
-        self._A = self._b = None
+        self._A: Callable[[list[float]], list[list[float]]] | None = None
+        self._b: Callable[[list[float]], list[float]] | None = None
         try:
             A, b = sp.linear_eq_to_matrix(equations, unknowns)
             if not (A.has(*unknowns) or b.has(*unknowns)):
@@ -140,7 +142,7 @@ class Linearisation:
         p = [float(values[n]) for n in self.automaton.parameters]
         point = np.zeros(len(self.names))
         point[self._speeds] = float(values[self.reference])
-        if self._A is not None:
+        if self._A is not None and self._b is not None:  # both or neither
             A, b = np.array(self._A(p), float), np.array(self._b(p), float)
             point[self._unknowns] = np.linalg.lstsq(A, b, rcond=None)[0]
         else:

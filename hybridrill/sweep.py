@@ -76,6 +76,7 @@ def parse_grid(text: str) -> Grid:
     if not sep or not name:
         raise ModelError(f"--grid {text!r}: expected NAME=A:B:N")
     parts = spec.split(":")
+    values: tuple[float, ...]
     try:
         if len(parts) == 1:
             values = (float(parts[0]),)
@@ -96,8 +97,9 @@ def parse_grid(text: str) -> Grid:
     return Grid(name, values)
 
 
-def point_key(values: Iterable[float]) -> tuple[str, ...]:
-    """How a point is recognised in a results file (its parameter values, exactly)."""
+def point_key(values: Iterable[float | str]) -> tuple[str, ...]:
+    """How a point is recognised in a results file (its parameter values, exactly: numbers, or
+    their text as the file has it)."""
     return tuple(repr(float(v)) for v in values)
 
 
@@ -171,7 +173,9 @@ def run_points(
     if batch:
         start = time.perf_counter()
         try:
-            results = model.simulate_many([dict(p) for p in points], t_end=t_end, **settings)
+            results = model.simulate_many(
+                [dict(p) for p in points], t_end=t_end, **(settings or {})
+            )
         except Exception:  # noqa: BLE001 - a bad point: each on its own, so only it fails
             batch = False
     if not batch:

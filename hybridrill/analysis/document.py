@@ -81,13 +81,14 @@ def compare_documents(a: dict, b: dict, component: str = "bit") -> dict:
     that changes mode in both is compared; ``component`` in the report says which (``None``:
     none)."""
     common = [c for c in _components(a) if c in _components(b)]
-    if component not in common:
-        component = common[0] if common else None
+    compared: str | None = component
+    if compared not in common:
+        compared = common[0] if common else None
     divergence = None
-    if component is not None:
-        divergence = first_divergence(_phases(a, component), _phases(b, component))
+    if compared is not None:
+        divergence = first_divergence(_phases(a, compared), _phases(b, compared))
     return {
-        "component": component,
+        "component": compared,
         "a": a.get("metrics", {}),
         "b": b.get("metrics", {}),
         "difference": metric_differences(a.get("metrics", {}), b.get("metrics", {})),

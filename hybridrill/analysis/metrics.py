@@ -170,7 +170,7 @@ def _choice(model) -> tuple[str, str | None, dict[str, str]] | None:
 
     torques = {n: pick(a, f) for n, a, f in (("T_b", "T_b", "bit.T_b"), ("u", "u", "pid.torque"))}
     return (
-        pick("omega_b", "bit.omega"),
+        "omega_b" if "omega_b" in model.outputs else "bit.omega",  # a state: checked above
         pick("omega_r", "table.omega"),
         {n: s for n, s in torques.items() if s is not None},
     )

@@ -88,7 +88,7 @@ class EngineLocator(caching._CacheLocator):
         return locator
 
 
-_IMPL = getattr(caching, "CacheImpl", None) or caching._CacheImpl
+_IMPL = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # type: ignore[attr-defined]
 if not any(c.__name__ == "EngineLocator" for c in _IMPL._locator_classes):
     _IMPL._locator_classes.insert(0, EngineLocator)
 

@@ -31,14 +31,15 @@ from collections.abc import Hashable, Mapping, Sequence
 import numpy as np
 
 from ..automaton import Automaton, HybridAutomaton
+from ..compose import Composition
 from ..errors import ModelError
 from ..kernels.cache import Kernel, evaluator_of, kernel_of
 from ..kernels.fused import plan
 
 __all__ = ["Layout", "INSTANCE_COLUMNS", "layout_of"]
 
-INSTANCE_COLUMNS = ("def", "xo", "nx", "po", "np", "uo", "nu", "yo", "ny", "so", "ns", "ro")
-INSTANCE_COLUMNS += ("nr", "lo", "nl")
+INSTANCE_COLUMNS: tuple[str, ...] = ("def", "xo", "nx", "po", "np", "uo", "nu", "yo", "ny")
+INSTANCE_COLUMNS += ("so", "ns", "ro", "nr", "lo", "nl")
 (I_DEF, I_XO, I_NX, I_PO, I_NP, I_UO, I_NU, I_YO, I_NY, I_SO, I_NS, I_RO, I_NR, I_LO, I_NL) = range(
     len(INSTANCE_COLUMNS)
 )
@@ -46,7 +47,8 @@ INSTANCE_COLUMNS += ("nr", "lo", "nl")
 M_EDGES, M_SURFACES, M_INVARIANT = range(3)
 E_TARGET, E_DIRECTION, E_PRIORITY, E_RESET, E_CONDITION, E_GUARD, E_SYNC, E_INDEX = range(8)
 S_DYNAMIC, S_AFFINE, S_COUPLED = range(3)
-TABLES = ("inst", "usrc", "udef", "dmode", "dedge", "dsurf", "lmap", "kern", "members")
+TABLES: tuple[str, ...] = ("inst", "usrc", "udef", "dmode", "dedge", "dsurf", "lmap", "kern")
+TABLES += ("members",)
 TABLES += ("bounds", "evaluator")
 """The names of :attr:`Layout.tables`, in order."""
 
@@ -87,9 +89,17 @@ class Layout:
         if not automaton.states:
             raise ModelError(f"automaton {automaton.name!r} has no states to integrate")
         self.automaton = automaton
-        single = isinstance(automaton, HybridAutomaton)
-        parts = [automaton] if single else [p.automaton for p in automaton.parts]
-        self.names: tuple[str, ...] = ("main",) if single else automaton.components
+        self.composition = automaton if isinstance(automaton, Composition) else None
+        composition = self.composition
+        if composition is not None:
+            parts = [p.automaton for p in composition.parts]
+            self.names: tuple[str, ...] = composition.components
+        elif isinstance(automaton, HybridAutomaton):
+            parts = [automaton]
+            self.names = ("main",)
+        else:
+            raise TypeError(f"cannot simulate a {type(automaton).__name__}")
+        single = composition is None
         self.single = single
         kernels: list[Kernel] = []
         index: dict[str, int] = {}
@@ -104,7 +114,7 @@ class Layout:
         self.definition = np.array(definition, dtype=np.int64)
         labels: dict[str, int] = {}
         inst = np.zeros((len(parts), len(INSTANCE_COLUMNS)), dtype=np.int64)
-        lmap = []
+        lmap: list[int] = []
         sizes = dict.fromkeys(("x", "p", "u", "y", "s", "r"), 0)
         for i, d in enumerate(definition):
             k = kernels[d]
@@ -130,16 +140,16 @@ class Layout:
         self.max_edges = max(int(k.modes[:, 0].max(initial=0)) for k in kernels)
         usrc = np.full(self.n_u, -1, dtype=np.int64)
         udef = np.zeros(self.n_u)
-        if single:
+        if composition is None:
             levels = [(0, o, 0) for o in range(len(kernels[0].outputs))]
         else:
             position = {name: i for i, name in enumerate(self.names)}
             levels = [
                 (position[c], kernels[definition[position[c]]].outputs.index(o), level)
-                for (c, o), level in automaton.levels.items()
+                for (c, o), level in composition.levels.items()
             ]
-            graph = automaton.graph
-            for i, part in enumerate(automaton.parts):
+            graph = composition.graph
+            for i, part in enumerate(composition.parts):
                 k = kernels[definition[i]]
                 subsystem = graph.subsystem(part.name)
                 for q, name in enumerate(k.inputs):
@@ -179,9 +189,9 @@ class Layout:
     # -- what a run gives -----------------------------------------------------------------
     def parameters(self, values: Mapping[str, float]) -> np.ndarray:
         """The instances' parameter vector for the automaton's parameter ``values``."""
-        if self.single:
+        if self.composition is None:
             return np.array([float(values[n]) for n in self.automaton.parameters])
-        return self.automaton.part_values(values)
+        return self.composition.part_values(values)
 
     def mode_vector(self, key: Hashable) -> np.ndarray:
         """The mode of each instance for the automaton's mode ``key``.
@@ -191,7 +201,7 @@ class Layout:
         ModelError
             For an unknown mode.
         """
-        names = (key,) if self.single else self.automaton.check_key(key)
+        names = (key,) if self.composition is None else self.composition.check_key(key)
         try:
             modes = [self._mode_index[i][name] for i, name in enumerate(names)]
         except (KeyError, TypeError):
@@ -229,7 +239,10 @@ class Layout:
 
     def part(self, instance: int) -> HybridAutomaton:
         """The definition's automaton of ``instance``."""
-        return self.automaton if self.single else self.automaton.parts[instance].automaton
+        if self.composition is None:
+            assert isinstance(self.automaton, HybridAutomaton)  # by __init__
+            return self.automaton
+        return self.composition.parts[instance].automaton
 
 
 def _stack(arrays: Sequence[np.ndarray], fill: int) -> np.ndarray:
@@ -237,7 +250,7 @@ def _stack(arrays: Sequence[np.ndarray], fill: int) -> np.ndarray:
     shape = tuple(max(a.shape[k] for a in arrays) for k in range(arrays[0].ndim))
     out = np.full((len(arrays), *shape), fill, dtype=np.int64)
     for d, a in enumerate(arrays):
-        out[(d, *(slice(0, n) for n in a.shape))] = a
+        out[d][tuple(slice(0, n) for n in a.shape)] = a
     return out
 
 

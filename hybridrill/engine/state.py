@@ -98,20 +98,20 @@ RECORD_BYTES = 32 * 2**20
 POINTS = 1024
 """The most step points the records of one call of the loop hold (fewer for large models)."""
 
-MODEL_FIELDS = (
+_MODEL_GROUPS = (
     ("inst", "usrc", "udef", "dmode", "dedge", "dsurf", "lmap", "kern", "members", "bounds"),
     ("evaluator", "p"),
     ("u", "y", "xd", "ud", "yd", "xdd", "udd", "ydd", "raw", "rate", "rate2", "size", "cond"),
     ("one", "after"),
 )
-MODEL_FIELDS = tuple(name for group in MODEL_FIELDS for name in group)
-RUN_FIELDS = (
+MODEL_FIELDS: tuple[str, ...] = tuple(name for group in _MODEL_GROUPS for name in group)
+_RUN_GROUPS = (
     ("model", "x", "m", "s", "skip", "forced", "sliding", "owners", "pending", "F", "I"),
     ("wt", "ww", "ev", "g0", "g1", "r0", "r1", "xp", "xr", "A", "b", "jumps", "bad"),
     ("tr_t", "tr_i", "tr_x", "pt_t", "pt_y", "iv_k", "iv_s", "iv_y", "iv_c", "sg"),
     ("K", "f", "f_new", "y_new", "work", "coef", "y_old", "sf", "si"),
 )
-RUN_FIELDS = tuple(name for group in RUN_FIELDS for name in group)
+RUN_FIELDS: tuple[str, ...] = tuple(name for group in _RUN_GROUPS for name in group)
 
 
 @structref.register

@@ -7,6 +7,7 @@ The same keys serve ``[automaton]`` (a whole model) and ``[components.NAME]`` wi
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import cast
 
 import sympy as sp
 
@@ -17,6 +18,12 @@ from ..symbolic.expressions import is_valid_identifier, parse_condition, parse_e
 from .schema import Table
 
 __all__ = ["read_automaton", "expressions"]
+
+
+def required_table(parent: Table, key: str) -> Table:
+    """The sub-table ``key`` of ``parent``, which must be there (else a located error)."""
+    # with required=True a missing key raises, so take_table returns a table
+    return cast(Table, parent.take_table(key, required=True))
 
 
 def expressions(table: Table, symbols: Mapping[str, sp.Symbol]) -> dict[str, sp.Expr]:
@@ -119,8 +126,8 @@ def _read(section, parameters, name, inputs, outputs, parameters_path) -> Hybrid
 def _read_mode(modes_table: Table, name: str, symbols) -> Mode:
     if not is_valid_identifier(name):
         raise modes_table.error(f"invalid mode name {name!r}; expected an identifier")
-    table = modes_table.take_table(name)
-    flow_table = table.take_table("flow", required=True)
+    table = required_table(modes_table, name)  # one of its keys
+    flow_table = required_table(table, "flow")
     flow = expressions(flow_table, symbols)
     invariant = table.take_str("invariant")
     if invariant is not None:

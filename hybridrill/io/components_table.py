@@ -30,7 +30,7 @@ from ..errors import ModelError, ModelFileError
 from ..graph import PortGraph
 from ..ports import Port, Subsystem
 from ..symbolic.expressions import parse_expression
-from .automaton_table import read_automaton
+from .automaton_table import read_automaton, required_table
 from .schema import Table
 
 __all__ = ["read_graph"]
@@ -42,11 +42,11 @@ def read_graph(top: Table, parameters: Mapping[str, float], name: str) -> PortGr
         graph = PortGraph(parameters, name=name)
     except ModelError as exc:
         raise ModelFileError(exc.message, exc.path, top.file) from None
-    components = top.take_table("components", required=True)
+    components = required_table(top, "components")
     if not components.data:
         raise components.error("a model of components needs at least one [components.NAME]")
     for cname in list(components.keys()):
-        table = components.take_table(cname)
+        table = required_table(components, cname)  # one of its keys
         subsystem, values = _read_component(table, parameters)
         try:
             graph.add(cname, subsystem, **values)
@@ -77,8 +77,8 @@ def _read_component(table: Table, parameters: Mapping[str, float]):
     if kind == "automaton":
         return _read_custom(table, parameters)
     if kind not in TYPES:
-        known = ", ".join([*TYPES, "automaton"])
-        raise table.error(f"unknown component type {kind!r}; expected one of: {known}", "type")
+        types = ", ".join([*TYPES, "automaton"])
+        raise table.error(f"unknown component type {kind!r}; expected one of: {types}", "type")
     factory = TYPES[kind]
     options = {}
     for option in inspect.signature(factory).parameters.values():
@@ -143,26 +143,28 @@ def _read_custom(table: Table, parameters: Mapping[str, float]):
                 defaults[key] = local.number(value, key)
     ports = []
     inputs_table = table.take_table("inputs")
-    for key, spec in inputs_table.take_items() if inputs_table is not None else ():
-        kind, default = spec, None
-        if isinstance(spec, dict):
-            port_table = Table(spec, (*inputs_table.path, key), table.file)
-            kind = port_table.take_str("kind", required=True)
-            default = port_table.take_number("default")
-            port_table.finish()
-        elif not isinstance(spec, str):
-            raise inputs_table.error("expected a kind, or { kind = ..., default = ... }", key)
-        ports.append(_port(inputs_table, key, kind, "input", default))
+    if inputs_table is not None:
+        for key, spec in inputs_table.take_items():
+            kind, default = spec, None
+            if isinstance(spec, dict):
+                port_table = Table(spec, (*inputs_table.path, key), table.file)
+                kind = port_table.take_str("kind", required=True)
+                default = port_table.take_number("default")
+                port_table.finish()
+            elif not isinstance(spec, str):
+                raise inputs_table.error("expected a kind, or { kind = ..., default = ... }", key)
+            ports.append(_port(inputs_table, key, kind, "input", default))
     outputs_table = table.take_table("outputs")
     outputs: dict[str, str | None] = {}
-    for key, spec in outputs_table.take_items() if outputs_table is not None else ():
-        if not isinstance(spec, dict):
-            raise outputs_table.error("expected { kind = ..., value = ... }", key)
-        port_table = Table(spec, (*outputs_table.path, key), table.file)
-        kind = port_table.take_str("kind", required=True)
-        outputs[key] = port_table.take_str("value")  # parsed safely by the automaton
-        port_table.finish()
-        ports.append(_port(outputs_table, key, kind, "output", None))
+    if outputs_table is not None:
+        for key, spec in outputs_table.take_items():
+            if not isinstance(spec, dict):
+                raise outputs_table.error("expected { kind = ..., value = ... }", key)
+            port_table = Table(spec, (*outputs_table.path, key), table.file)
+            kind = port_table.take_str("kind", required=True)
+            outputs[key] = port_table.take_str("value")  # parsed safely by the automaton
+            port_table.finish()
+            ports.append(_port(outputs_table, key, kind, "output", None))
     inputs = [p.name for p in ports if p.direction == "input"]
     automaton = read_automaton(
         table,

@@ -47,9 +47,9 @@ from __future__ import annotations
 import re
 import xml.etree.ElementTree as ET
 from collections import deque
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import sympy as sp
 from sympy.printing.precedence import precedence
@@ -227,7 +227,7 @@ def _mode_names(automaton: Automaton, modes: Sequence[Hashable], spaceex: bool) 
     return names
 
 
-def _safe_names(automaton: Automaton, names: Sequence[str], kind: str) -> dict[str, str]:
+def _safe_names(automaton: Automaton, names: Iterable[str], kind: str) -> dict[str, str]:
     """``{name: safe name}``, checked to be reversible identifiers."""
     safe = {}
     for name in names:
@@ -537,7 +537,7 @@ class _SpaceExDocument:
         self.constants = {self.safe[p]: v for p, v in automaton.parameters.items()}
         self.label_names = list(dict.fromkeys(self.labels.values()))
 
-    def comment(self, t_start: float) -> ET.Element:
+    def comment(self, t_start: float) -> ET.Element[Any]:
         """A comment with the ``initially`` setting of a SpaceEx configuration."""
         a, safe = self.automaton, self.safe
         terms = [f"loc({self.base})=={self.names[a.initial_mode]}"]
@@ -571,7 +571,7 @@ class _SpaceExDocument:
             _param(network, name, "variable")
         for name in self.label_names:
             _param(network, name, "label")
-        bind = ET.SubElement(network, "bind", component=self.base, **{"as": self.base})
+        bind = ET.SubElement(network, "bind", {"component": self.base, "as": self.base})
         for name in [*self.variables, *self.label_names]:
             ET.SubElement(bind, "map", key=name).text = name
         for name, value in self.constants.items():
@@ -829,8 +829,11 @@ def _bound_values(root: ET.Element, base: str) -> dict[str, float]:
             if bind.get("component") != base:
                 continue
             for item in _children(bind, "map"):
+                key = item.get("key")
+                if key is None:  # not a binding of a name
+                    continue
                 try:
-                    values[item.get("key")] = float((item.text or "").strip())
+                    values[key] = float((item.text or "").strip())
                 except ValueError:
                     continue
     return values

@@ -41,18 +41,20 @@ from __future__ import annotations
 import os
 import tomllib
 from dataclasses import fields
+from typing import cast
 
 from ..errors import ModelError, ModelFileError
 from ..model import Model
 from ..options import SimulationOptions
-from .automaton_table import read_automaton
+from .automaton_table import read_automaton, required_table
 from .components_table import read_graph
 from .schema import Table
 
 __all__ = ["load_model", "loads_model"]
 
 _KINDS = {"float": "number", "int": "int", "str": "str", "bool": "bool"}
-_SETTINGS = {f.name: _KINDS[f.type] for f in fields(SimulationOptions)}
+# options.py postpones its annotations, so each field's type is its annotation's text
+_SETTINGS = {f.name: _KINDS[cast(str, f.type)] for f in fields(SimulationOptions)}
 """The ``[simulation]`` keys besides ``t_start`` and ``t_end``, with their TOML types."""
 
 
@@ -119,7 +121,7 @@ def _read_model(top: Table) -> Model:
         )
     graph = None
     if forms == ["automaton"]:
-        automaton = read_automaton(top.take_table("automaton"), parameters, name)
+        automaton = read_automaton(required_table(top, "automaton"), parameters, name)
     else:
         graph = read_graph(top, parameters, name)
         try:

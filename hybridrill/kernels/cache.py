@@ -37,7 +37,8 @@ __all__ = [
     "GENERATOR",
 ]
 
-_SOURCES = ("kernels/abi.py", "kernels/definition.py", "kernels/source.py", "symbolic/codegen.py")
+_SOURCES: tuple[str, ...] = ("kernels/abi.py", "kernels/definition.py", "kernels/source.py")
+_SOURCES += ("symbolic/codegen.py",)
 _SOURCES += ("guards/surfaces.py", "symbolic/__init__.py", "kernels/fused.py")
 
 
@@ -170,6 +171,8 @@ def _import(name: str, path: pathlib.Path):
     if name in sys.modules:
         return sys.modules[name]
     spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:  # pragma: no cover - a .py path always has both
+        raise ImportError(f"cannot load the kernel module {path}")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module  # numba's cache finds the module by its name
     spec.loader.exec_module(module)

@@ -10,7 +10,7 @@ sympy's printer, never from user text.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 
 from ..automaton import DIRECTIONS
 from ..symbolic import t as TIME
@@ -116,7 +116,7 @@ def kernel_source(d: Definition) -> str:
         coupled) and ``SYNC``.
     """
     a = d.automaton
-    names = list(a.modes)
+    names: list[Hashable] = list(a.modes)
     sync = sorted({e.sync for e in a.edges if e.sync is not None})
     edge_index = {id(e): i for i, e in enumerate(a.edges)}
     modes, edges, surfaces = [], [], []

@@ -20,6 +20,8 @@ import itertools
 import linecache
 import math
 from collections.abc import Callable, Sequence
+from types import FunctionType
+from typing import cast
 
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
@@ -133,6 +135,6 @@ def generate(
     namespace: dict[str, object] = {"math": math}
     exec(compile(source, filename, "exec"), namespace)  # generated from sympy trees only
     linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
-    function = namespace[name]
-    function.source = source
+    function = cast(FunctionType, namespace[name])  # exec ran the one def above
+    function.__dict__["source"] = source
     return function

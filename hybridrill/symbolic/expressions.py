@@ -282,7 +282,7 @@ def _syntax_tree(text: object, builder: _Builder) -> ast.AST:
     except (RecursionError, MemoryError, ValueError) as exc:
         raise builder.fail(f"too complex to parse ({type(exc).__name__})") from None
     count = 0
-    stack = [(tree.body, 1)]
+    stack: list[tuple[ast.AST, int]] = [(tree.body, 1)]
     while stack:
         node, depth = stack.pop()
         count += 1

@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import cast
 
 import numpy as np
 
+from ..automaton import Edge, HybridAutomaton
 from ..compose import Composition
 from ..result import Result
+from ..trace import Visit
 from .evaluate import FrictionModel, ModeEvaluator, _magnitude, evaluator
 
 RESET_TOL = 1e-6
@@ -124,6 +127,8 @@ def check_edges_land_in_target(
     invariant (relaxed by ``tol``, see :data:`RESET_TOL`)."""
     ev = model.evaluator if isinstance(model, FrictionModel) else model
     a = ev.automaton
+    if not isinstance(a, HybridAutomaton):
+        raise TypeError(f"expected a HybridAutomaton (its modes listed), not a {type(a).__name__}")
     for mode in a.modes:
         if not ev.invariant(mode, values, 1e-9):
             continue
@@ -159,6 +164,12 @@ def check_karnopp(model: FrictionModel, values: Mapping[str, float]) -> None:
 
 
 # -- checks of a simulated run -----------------------------------------------------------------
+def _edge_taken(ev: ModeEvaluator, visit: Visit) -> Edge:
+    """The edge that ended ``visit``, which is not the last of its trace."""
+    # every visit of a trace but the last ends with an edge (ModeTrace builds them so)
+    return ev.edge(visit.mode, cast(str, visit.edge))
+
+
 def check_declared_edges(result: Result) -> None:
     """Every transition of the trace is along an edge the automaton declares from the mode it
     leaves, and enters that edge's target; in a port graph it changes exactly the mode of the
@@ -202,14 +213,14 @@ def check_continuity(result: Result, rel: float = 1e-12) -> None:
     ev = evaluator(a)
     trace = list(result.trace)
     for before, after in zip(trace, trace[1:]):
-        edge = ev.edge(before.mode, before.edge)
+        edge = _edge_taken(ev, before)
         for i, state in enumerate(a.states):
             if state not in edge.reset:
                 assert before.x_end[i] == after.x_start[i], (
                     f"{state} jumps from {before.x_end[i]!r} to {after.x_start[i]!r} at "
                     f"t = {before.t_end!r} ({before.edge}, which does not reset it)"
                 )
-        values = ev.state_values(before.t_end, before.x_end, result.parameters)
+        values = ev.state_values(before.t_end, before.x_end.tolist(), result.parameters)
         expected = ev.reset(edge, values)
         for state in edge.reset:
             i = a.states.index(state)
@@ -217,7 +228,7 @@ def check_continuity(result: Result, rel: float = 1e-12) -> None:
                 f"{before.edge} at t = {before.t_end!r} sets {state} to {after.x_start[i]!r}, "
                 f"its reset says {expected[state]!r}"
             )
-    reset_times = {s.t_end for s in trace[:-1] if ev.edge(s.mode, s.edge).reset}
+    reset_times = {s.t_end for s in trace[:-1] if _edge_taken(ev, s).reset}
     pieces = result.trajectory.pieces
     for first, second in zip(pieces, pieces[1:]):
         if first.t_end in reset_times:
@@ -238,10 +249,10 @@ def check_reset_targets(result: Result, tol: float = RESET_TOL) -> None:
     ev = evaluator(a)
     trace = list(result.trace)
     for before, after in zip(trace, trace[1:]):
-        edge = ev.edge(before.mode, before.edge)
+        edge = _edge_taken(ev, before)
         if not edge.reset:
             continue
-        values = ev.state_values(after.t_start, after.x_start, result.parameters)
+        values = ev.state_values(after.t_start, after.x_start.tolist(), result.parameters)
         assert ev.invariant(after.mode, values, tol), (
             f"after {before.edge} at t = {before.t_end!r} the state is outside the invariant "
             f"of {after.label}: {a.mode(after.mode).invariant}"
@@ -259,7 +270,7 @@ def check_invariants_along(result: Result, samples: int = 50, tol: float = 1e-6)
         times = np.linspace(segment.t_start, segment.t_end, samples + 2)[1:-1]
         states = result.trajectory(times)
         for j, t in enumerate(times):
-            values = ev.state_values(float(t), states[:, j], result.parameters)
+            values = ev.state_values(float(t), states[:, j].tolist(), result.parameters)
             assert ev.invariant(segment.mode, values, tol), (
                 f"at t = {t!r} the state is outside the invariant of {segment.label}: "
                 f"{a.mode(segment.mode).invariant}"

@@ -10,6 +10,7 @@ import numpy as np
 from ..compose import Composition
 from ..result import Result
 from ..signals import signals
+from .checks import _edge_taken
 from .evaluate import evaluator
 
 
@@ -99,6 +100,11 @@ def drillstring_energy_balance(result: Result, nodes: int = 6) -> EnergyBalance:
     EnergyBalance
     """
     a = result.automaton
+    if not isinstance(a, Composition):
+        raise TypeError(
+            f"expected a run of a drillstring's port graph (a Composition), not of a "
+            f"{type(a).__name__}"
+        )
     p = result.parameters
     n = len(_inertias(a))
     index = {s: i for i, s in enumerate(a.states)}
@@ -123,14 +129,15 @@ def drillstring_energy_balance(result: Result, nodes: int = 6) -> EnergyBalance:
         return sum(energy_terms(x))
 
     gauss, weights = np.polynomial.legendre.leggauss(nodes)
-    times, w = [], []
+    step_times: list[np.ndarray] = []
+    step_weights: list[np.ndarray] = []
     for piece in result.trajectory.pieces:
         a_, b_ = piece.t[:-1], piece.t[1:]
         half = (b_ - a_) / 2
         mid = (b_ + a_) / 2
-        times.append((mid[:, None] + half[:, None] * gauss[None, :]).ravel())
-        w.append((half[:, None] * weights[None, :]).ravel())
-    times, w = np.concatenate(times), np.concatenate(w)
+        step_times.append((mid[:, None] + half[:, None] * gauss[None, :]).ravel())
+        step_weights.append((half[:, None] * weights[None, :]).ravel())
+    times, w = np.concatenate(step_times), np.concatenate(step_weights)
     sig = signals(result, ["pid.torque", "bit.T_f", "shock.torque"], times)
     x = result.trajectory(times)
     omega = {c: x[index[f"{c}.omega"]] for c in inertia}
@@ -151,7 +158,7 @@ def drillstring_energy_balance(result: Result, nodes: int = 6) -> EnergyBalance:
     ev = evaluator(a)
     trace = list(result.trace)
     for before, after in zip(trace, trace[1:]):
-        if ev.edge(before.mode, before.edge).reset:
+        if _edge_taken(ev, before).reset:
             resets += 1
             # term by term, so that the terms a reset leaves alone contribute exactly 0
             jumps += sum(

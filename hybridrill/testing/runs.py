@@ -58,7 +58,7 @@ def missed_crossing(result: Result, samples: int = 257) -> bool:
     if not pieces or len(pieces[-1].t) < 2:
         return False
     ev = evaluator(result.automaton)
-    start = ev.state_values(segment.t_start, segment.x_start, result.parameters)
+    start = ev.state_values(segment.t_start, segment.x_start.tolist(), result.parameters)
     times = np.linspace(pieces[-1].t[-2], result.t_final, samples)[:-1]
     states = result.trajectory(times)
     for edge in result.automaton.edges_from(segment.mode):
@@ -68,7 +68,8 @@ def missed_crossing(result: Result, samples: int = 257) -> bool:
         if side == 0.0 or g0 * side <= delta:  # either, or not clearly on its starting side
             continue
         for j, t in enumerate(times):
-            g = ev.value(edge.guard, ev.state_values(float(t), states[:, j], result.parameters))
+            values = ev.state_values(float(t), states[:, j].tolist(), result.parameters)
+            g = ev.value(edge.guard, values)
             if g * side < -delta and t < result.t_final - 1e-9:
                 return True
     return False
