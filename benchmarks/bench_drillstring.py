@@ -3,9 +3,15 @@
 100 s of ``examples/navarro2004.toml`` from rest at ``Omega = 16`` (stick-slip) and
 ``Omega = 17`` (steady slip), ``Wob0 = 1``, in one process, interleaved:
 
-* hybridrill's scipy backend;
-* hybridrill's compiled backend (numba kernels; its compile time is reported separately: in a
-  fresh process with an empty kernel cache, and with the cache of the first);
+* hybridrill's compiled backend (the default: the whole run in one call of the compiled event
+  loop; its compile time is reported separately, in a fresh process with an empty kernel
+  cache and with the cache of the first);
+* hybridrill's scipy backend (the same compiled event rules, scipy's solver objects driven
+  from Python);
+* a hand-written numba event loop of the same equations (``benchmarks/handwritten_numba.py``:
+  scipy's DOP853 ported to numba, the dense output of every step, the events of each mode
+  written out, located on the interpolant, modes and resets by hand): the speed limit a
+  careful user reaches with numba and no generality;
 * a hand-written ``solve_ivp`` event loop of the same equations (model (1)-(6): the Karnopp
   modes and the PID saturation as modes, their switching surfaces as terminal events, resets
   by hand), what a careful user writes (who knows that the table never turns back here, and
@@ -16,8 +22,9 @@
 For each: wall time (min and median of repeats), right-hand-side evaluations, events, and the
 accuracy against a tight-tolerance reference (hybridrill at rtol 1e-12): the largest error of
 ``omega_b`` on a 0.01 s grid, the largest drift of the stick onset times, the stick fraction.
-Ratios are to the hand-written loop (time / its time; "faster" is its inverse). Absolute times
-are not comparable across machines or runs.
+Ratios are to the hand-written numba loop (time / its time) and to the hand-written
+``solve_ivp`` loop ("faster": its time / time). Absolute times are not comparable across
+machines or runs.
 
     python benchmarks/bench_drillstring.py [--repeats 5]
 """
@@ -36,6 +43,7 @@ import sys
 import tempfile
 import time
 
+import handwritten_numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -185,6 +193,45 @@ def shortcut(p: dict, rtol: float, atol: float, eps: float = 1e-3):
     return [(0.0, sol.t[-1], sol.sol)], None, sol.nfev, 0
 
 
+def numba_loop(omega: float, rtol: float, atol: float):
+    """The hand-written numba loop: its dense output as pieces, the stick onsets, work."""
+    times, states, dense, transitions, nfev = handwritten_numba.simulate(omega, T_END, rtol, atol)
+    return (times, states, dense), transitions, nfev
+
+
+def numba_outputs(run):
+    """``(pieces, onsets, nfev, events)`` of a run of the hand-written numba loop."""
+    (times, states, dense), transitions, nfev = run
+    cuts = np.flatnonzero(np.diff(times) == 0) + 1  # an event time appears twice
+    pieces = []
+    for a, b in zip([0, *cuts], [*cuts, len(times)]):
+        if b - a > 1:
+            pieces.append((times[a], times[b - 1], _Dense(times[a:b], states[a:b], dense[a:b])))
+    onsets, before = [], handwritten_numba.STICK
+    for t, bit, _ in transitions.tolist():  # the bit's entries into stick (not the PID's)
+        if bit == handwritten_numba.STICK and before != handwritten_numba.STICK:
+            onsets.append(t)
+        before = bit
+    return pieces, onsets, nfev, len(transitions)
+
+
+class _Dense:
+    """The dense output of one segment of the numba loop, callable like an OdeSolution."""
+
+    def __init__(self, times, states, dense):
+        self.times, self.states, self.dense = times, states, dense
+
+    def __call__(self, t):
+        t = np.atleast_1d(t)
+        k = np.clip(np.searchsorted(self.times, t, side="left"), 1, len(self.times) - 1)
+        out = np.empty((len(t), self.states.shape[1]))
+        for q, (at, j) in enumerate(zip(t.tolist(), k.tolist())):
+            h = self.times[j] - self.times[j - 1]
+            handwritten_numba.dense_at(self.times[j - 1], h, self.states[j - 1], self.dense[j],
+                                       at, out[q])  # fmt: skip
+        return out.T
+
+
 def evaluate(pieces, times):
     """omega_b on ``times`` from ``(t0, t1, dense output)`` pieces (the later piece at a
     boundary)."""
@@ -202,16 +249,19 @@ def stick_fraction(omega_b, times, threshold=1e-3):
 
 
 def compile_times() -> tuple[float, float]:
-    """The compiled backend's compile time in a fresh process: with an empty kernel cache,
-    then with the cache the first one wrote (numba's own cache of the integrator, shared by
-    all models, stays as it is)."""
+    """The model's compile time in a fresh process: with an empty kernel cache, then with the
+    cache the first one wrote (the compiled event loop, shared by all models and compiled once
+    per installation, is taken from this process's cache)."""
+    from hybridrill.engine.jit import cache_root
+
     script = (
         "import json; from hybridrill import load_model;"
         f"m = load_model({str(MODEL)!r});"
         "print(json.dumps(m.simulate(backend='compiled', t_end=1.0).timing))"
     )
     with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "HYBRIDRILL_CACHE": cache}
+        (pathlib.Path(cache) / "engine").symlink_to(cache_root() / "engine")
+        env = {**os.environ, "HYBRIDRILL_CACHE": cache, "HYBRIDRILL_QUIET": "1"}
         seconds = []
         for _ in range(2):
             out = subprocess.run(
@@ -240,16 +290,19 @@ def main() -> None:
         ref_omega = reference(grid)[4]
         ref_onsets = stick_onsets(component_phases(reference.trace, "bit"))
         runners = {
-            "hybridrill (scipy)": lambda omega=omega: model.simulate(
-                parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol
-            ),
             "hybridrill (compiled)": lambda omega=omega: model.simulate(
                 parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol, backend="compiled"
             ),
-            "hand-written loop": lambda p=p: hand_written(p, args.rtol, args.atol),
+            "hybridrill (scipy)": lambda omega=omega: model.simulate(
+                parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol, backend="scipy"
+            ),
+            "numba loop": lambda omega=omega: numba_loop(omega, args.rtol, args.atol),
+            "solve_ivp loop": lambda p=p: hand_written(p, args.rtol, args.atol),
             "tanh + LSODA": lambda p=p: shortcut(p, args.rtol, args.atol),
         }
-        runners["hybridrill (compiled)"]()  # compile before timing (reported below)
+        print("compiling (once; cached) ...", file=sys.stderr, flush=True)
+        for name in ("hybridrill (compiled)", "hybridrill (scipy)", "numba loop"):
+            runners[name]()  # compile before timing (the model's compile time: below)
         times = {name: [] for name in runners}
         outputs = {}
         for _ in range(args.repeats):
@@ -257,14 +310,15 @@ def main() -> None:
                 start = time.perf_counter()
                 outputs[name] = runner()
                 times[name].append(time.perf_counter() - start)
-        base = statistics.median(times["hand-written loop"])
+        base = statistics.median(times["numba loop"])
+        solve_ivp_loop = statistics.median(times["solve_ivp loop"])
         kind = model_metrics(model, reference)["classification"]
         print(
             f"\nOmega = {omega:g} ({kind} from rest); reference stick fraction over 50-100 s "
             f"{stick_fraction(ref_omega, grid):.4f}"
         )
         print(
-            f"{'':22} {'min [s]':>8} {'median':>8} {'ratio':>6} {'faster':>7} {'rhs':>7} "
+            f"{'':22} {'min [s]':>8} {'median':>8} {'/numba':>7} {'faster':>7} {'rhs':>7} "
             f"{'events':>7} {'max|dw_b|':>10} {'onset drift':>12} {'stick frac':>11}"
         )
         for name, out in outputs.items():
@@ -273,6 +327,9 @@ def main() -> None:
                 omega_b = result(grid)[4]
                 onsets = stick_onsets(component_phases(result.trace, "bit"))
                 nfev, n_events = result.counters.n_rhs, result.counters.n_events
+            elif name == "numba loop":
+                pieces, onsets, nfev, n_events = numba_outputs(out)
+                omega_b = evaluate(pieces, grid)
             else:
                 pieces, onsets, nfev, n_events = out
                 omega_b = evaluate(pieces, grid)
@@ -285,8 +342,8 @@ def main() -> None:
             error = float(np.max(np.abs(omega_b - ref_omega)))
             median = statistics.median(times[name])
             print(
-                f"{name:22} {min(times[name]):8.4f} {median:8.4f} {median / base:6.3f} "
-                f"{base / median:7.1f} {nfev:7d} {n_events:7d} {error:10.2e} {drift:>12} "
+                f"{name:22} {min(times[name]):8.4f} {median:8.4f} {median / base:7.3f} "
+                f"{solve_ivp_loop / median:7.1f} {nfev:7d} {n_events:7d} {error:10.2e} {drift:>12} "
                 f"{stick_fraction(omega_b, grid):11.4f}"
             )
     cold, warm = compile_times()

@@ -8,9 +8,10 @@ after the edge's reset. This stays compact for a model of thousands of component
 Two views are built from it, on demand:
 
 * the **visits** of the model's mode (a :class:`Visit` per stay of the mode vector, in time
-  order, touching: each transition ends one and starts the next; a mode that an instantaneous
-  cascade passes through is a visit of zero duration): ``trace[i]``, ``trace.modes``,
-  ``trace.edges``, ``trace.table()``;
+  order, touching: each event ends one and starts the next, the edges of synchronised
+  components together; a mode that an instantaneous cascade passes through is a visit of zero
+  duration): ``trace[i]``, ``trace.modes``, ``trace.table()``; ``trace.edges`` and
+  ``trace.times()`` list the transitions, edge by edge;
 * the visits of one component's modes (:meth:`ModeTrace.component`), for models too large
   for the first view to be useful.
 """
@@ -52,7 +53,8 @@ class Visit:
         The state at entry (after the reset that led here) and at exit (before the reset of the
         edge that ended the visit).
     edge : str or None
-        The label of the edge that ended the visit; ``None`` for the last one.
+        The label of the edge that ended the visit (the edges of one synchronised event joined
+        by ``" + "``); ``None`` for the last one.
     """
 
     mode: Hashable
@@ -142,6 +144,11 @@ class ModeTrace(Sequence[Visit]):
         self._rows = np.asarray(table, dtype=np.int64).reshape(len(self._t), 6)
         self._local = np.asarray(local, dtype=float)
         self.states = states
+        events = self._rows[:, 4]
+        new = np.ones(len(events), dtype=bool)
+        new[1:] = events[1:] != events[:-1]
+        self._first = np.append(np.flatnonzero(new), len(events))  # each event's transitions
+        self._te = self._t[self._first[:-1]]  # the time of each event
 
     # -- the transitions ---------------------------------------------------------------------
     @property
@@ -178,19 +185,34 @@ class ModeTrace(Sequence[Visit]):
             out.append(labels[key])
         return out
 
+    @property
+    def n_events(self) -> int:
+        """The number of events that took edges (synchronised edges are one)."""
+        return len(self._te)
+
+    @property
+    def event_times(self) -> np.ndarray:
+        """The time of each event that took edges."""
+        return self._te
+
     @cached_property
     def _vectors(self) -> np.ndarray:
         """The mode vector of every visit (built on first use)."""
-        vectors = np.empty((len(self._t) + 1, len(self.initial)), dtype=np.int64)
+        vectors = np.empty((len(self._te) + 1, len(self.initial)), dtype=np.int64)
         vectors[0] = self.initial
-        for q, (i, target) in enumerate(self._rows[:, [0, 3]].tolist()):
-            vectors[q + 1] = vectors[q]
-            vectors[q + 1, i] = target
+        rows = self._rows[:, [0, 3]].tolist()
+        for e in range(len(self._te)):
+            vectors[e + 1] = vectors[e]
+            for i, target in rows[self._first[e] : self._first[e + 1]]:
+                vectors[e + 1, i] = target
         return vectors
+
+    def _event_edge(self, e: int) -> str:
+        return " + ".join(self.edge_labels[self._first[e] : self._first[e + 1]])
 
     # -- the visits --------------------------------------------------------------------------
     def __len__(self) -> int:
-        return len(self._t) + 1
+        return len(self._te) + 1
 
     def __getitem__(self, index):  # type: ignore[override]
         if isinstance(index, slice):
@@ -203,12 +225,15 @@ class ModeTrace(Sequence[Visit]):
         vector = self._vectors[index]
         key = self.naming.mode_key(vector)
         last = index == n - 1
-        t_start = self.t_start if index == 0 else float(self._t[index - 1])
-        t_end = self.t_final if last else float(self._t[index])
+        t_start = self.t_start if index == 0 else float(self._te[index - 1])
+        t_end = self.t_final if last else float(self._te[index])
         x_start = x_end = None
         if self.states is not None:
-            x_start = self.states.after(self, index - 1) if index else self.states.initial
-            x_end = self.states.final if last else self.states.before(self, index)
+            if index:
+                x_start = self.states.after(self, int(self._first[index]) - 1)
+            else:
+                x_start = self.states.initial
+            x_end = self.states.final if last else self.states.before(self, self._first[index])
         return Visit(
             mode=key,
             label=self.naming.label(vector),
@@ -216,7 +241,7 @@ class ModeTrace(Sequence[Visit]):
             t_end=t_end,
             x_start=x_start,
             x_end=x_end,
-            edge=None if last else self.edge_labels[index],
+            edge=None if last else self._event_edge(index),
         )
 
     def __iter__(self) -> Iterator[Visit]:
@@ -247,8 +272,8 @@ class ModeTrace(Sequence[Visit]):
 
     def time_in_mode(self) -> dict[Hashable, float]:
         """Total time spent in each mode."""
-        starts = np.concatenate([[self.t_start], self._t])
-        ends = np.concatenate([self._t, [self.t_final]])
+        starts = np.concatenate([[self.t_start], self._te])
+        ends = np.concatenate([self._te, [self.t_final]])
         total: dict[Hashable, float] = {}
         for mode, duration in zip(self.modes, (ends - starts).tolist()):
             total[mode] = total.get(mode, 0.0) + duration
@@ -262,13 +287,13 @@ class ModeTrace(Sequence[Visit]):
         """The mode active at ``time`` (right-continuous: at a switch, the mode entered)."""
         if time < self.t_start:
             raise ValueError(f"time {time} is before the start of the trace")
-        index = int(np.searchsorted(self._t, time, side="right"))
+        index = int(np.searchsorted(self._te, time, side="right"))
         return self.naming.mode_key(self._vectors[index])
 
     def vectors_at(self, times: np.ndarray) -> np.ndarray:
         """The mode vector at each of ``times`` (right-continuous), shape
         ``(len(times), components)``."""
-        return self._vectors[np.searchsorted(self._t, times, side="right")]
+        return self._vectors[np.searchsorted(self._te, times, side="right")]
 
     def component(self, name: str) -> ComponentTrace:
         """The visits of component ``name``'s modes."""

@@ -83,7 +83,9 @@ def test_killed_sweep_resumes_every_point_exactly_once(tmp_path):
         "--grid",
         "Tc=4:6:3",
         "--t-end",
-        "300",
+        "600",
+        "--backend",
+        "scipy",  # some 0.15 s a point: slow enough to be killed half way
         "--out",
         str(out),
     ]

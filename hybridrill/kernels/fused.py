@@ -69,6 +69,9 @@ PASSES = {
     ``CONDITIONS``) of every instance's raw event functions into ``out``.
 """
 RAW = (abi.EVENTS, abi.EVENT_RATES, abi.EVENT_RATES2, abi.SIZES, abi.CONDITIONS)
+HOT = (abi.OUTPUTS, abi.FLOW, abi.OUTPUT_RATES, abi.EVENTS, abi.EVENT_RATES)
+"""The quantities evaluated at every stage or step, inlined; the others (second derivatives,
+tolerances, conditions, outputs as written: at events only) call the kernel."""
 UNROLL = 64
 """A plan of at most this many group members is unrolled (see :attr:`Plan.unrolled`)."""
 # the columns of the layout's instance table (hybridrill.engine.layout.INSTANCE_COLUMNS)
@@ -163,7 +166,8 @@ _I64 = ir.IntType(64)
 _F64 = ir.DoubleType()
 _PD = _F64.as_pointer()
 _PI = _I64.as_pointer()
-_ARGS = ("what", "j", "n_u", "t", "x", "xd", "xdd", "u", "ud", "udd", "y", "yd", "ydd", "s")
+_ARGS: tuple[str, ...] = ("what", "j", "n_u", "t", "x", "xd", "xdd", "u", "ud", "udd", "y")
+_ARGS += ("yd", "ydd", "s")
 _ARGS += ("m", "p", "out", "inst", "usrc", "udef", "members", "bounds")
 _TYPES = [_I64, _I64, _I64, _F64] + [_PD] * 10 + [_PI, _PD, _PD, _PI, _PI, _PD, _PI, _PI]
 SIGNATURE = ir.FunctionType(ir.VoidType(), _TYPES)
@@ -279,7 +283,8 @@ class _Writer:
         pointers += [b.gep(ud, [uo]), b.gep(udd, [uo]), b.gep(a["p"], [po])]
         pointers += [b.gep(a["s"], [so]), b.gep(a[out], [offset])]
         mode = self.at(a["m"], i)
-        b.call(self.kernel(d), [_I64(what), mode, j, a["t"], *pointers])
+        cold = () if what in HOT else ("noinline",)  # a call of its own: less to compile
+        b.call(self.kernel(d), [_I64(what), mode, j, a["t"], *pointers], attrs=cold)
 
     def outputs(self, what, vectors, y, source, target, defaults, wired=True) -> None:
         """Every output (``wired``: only those some input reads) into ``y``, with its
@@ -357,7 +362,7 @@ class _Writer:
         return self.module
 
 
-_ENGINES: dict[str, object] = {}
+_ENGINES: dict[str, llvm.ExecutionEngine] = {}
 _TARGET: list = []
 
 
@@ -402,6 +407,10 @@ def evaluator(p: Plan, kernels, folder: pathlib.Path, key: str) -> tuple[int, bo
             if f.name != "evaluator" and not f.is_declaration:
                 f.linkage = "internal"
         options = llvm.create_pipeline_tuning_options(speed_level=3)
+        # the loops over a group's instances gather and scatter through the layout's tables:
+        # vectorising or unrolling them gains nothing and costs most of the compile time
+        options.loop_vectorization = options.slp_vectorization = False
+        options.loop_unrolling = False
         builder = llvm.create_pass_builder(tm, options)
         builder.getModulePassManager().run(module, builder)
         data = tm.emit_object(module)
