@@ -1,21 +1,27 @@
 """Benchmark: how the wall time per simulated second grows with the number of inertias.
 
-The multi-section drillstring of :func:`hybridrill.components.drillstring` with n = 2, 5, 10,
-20, 50 inertias (``Omega = 16``, ``Wob0 = 1``, from rest), on the scipy and the compiled
-backend, in one process. For each: the compile time (sympy and, for the compiled backend,
-numba; in this process, with whatever kernel cache there is), the wall time per simulated
-second (median of repeats, after a first run that compiles), right-hand-side evaluations,
-events, and the compiled backend's speed-up. A run that stops early (Zeno behaviour) is
-reported with its diagnosis, its time per second of what it simulated.
+The multi-section drillstring of :func:`hybridrill.components.drillstring` with n = 2 to 1000
+inertias (``Omega = 16``, ``Wob0 = 1``, from rest), on the scipy and the compiled backend, in
+one process. For each: the time to build the model (port graph and composition) and to prepare
+it (kernels and evaluator: from a kernel cache of its own, empty at the start, so the first
+size compiles the library's kernels and every size its evaluator; the compiled event loop is
+shared), the wall time per simulated second (median of repeats, after a first run), right-hand
+side evaluations, events, and the compiled backend's speed-up. A run that stops early (Zeno
+behaviour) is reported with its diagnosis, its time per second of what it simulated.
 
-    python benchmarks/bench_scaling.py [--t-end 20] [--repeats 3] [--sizes 2 5 10 20 50]
+    python benchmarks/bench_scaling.py [--t-end 20] [--repeats 3]
+                                       [--sizes 2 5 10 20 50 100 200 500 1000]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import pathlib
 import platform
 import statistics
+import sys
+import tempfile
 import time
 
 from hybridrill import SimulationStopped, simulate
@@ -31,6 +37,11 @@ def run(automaton, t_end: float, backend: str):
 
 
 def measure(automaton, t_end: float, repeats: int, backend: str) -> dict:
+    from hybridrill.engine.layout import layout_of
+
+    start = time.perf_counter()
+    layout_of(automaton)
+    prepare = time.perf_counter() - start
     first, _ = run(automaton, t_end, backend)
     walls = []
     for _ in range(repeats):
@@ -39,7 +50,7 @@ def measure(automaton, t_end: float, repeats: int, backend: str) -> dict:
         walls.append(time.perf_counter() - start)
     simulated = result.t_final - result.t_start
     return {
-        "compile": first.timing["compile_s"],
+        "prepare": prepare,
         "per_second": statistics.median(walls) / simulated if simulated > 0 else float("nan"),
         "rhs": result.counters.n_rhs,
         "events": result.counters.n_events,
@@ -53,26 +64,37 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--t-end", type=float, default=20.0)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--sizes", type=int, nargs="+", default=[2, 5, 10, 20, 50])
+    parser.add_argument(
+        "--sizes", type=int, nargs="+", default=[2, 5, 10, 20, 50, 100, 200, 500, 1000]
+    )
     args = parser.parse_args()
+    from hybridrill.engine.jit import cache_root
+
+    folder = tempfile.mkdtemp(prefix="hybridrill-scaling-")
+    (pathlib.Path(folder) / "engine").symlink_to(cache_root() / "engine")
+    os.environ["HYBRIDRILL_CACHE"] = folder  # an empty kernel cache; the event loop shared
     print(
         f"machine: {platform.machine()}, Python {platform.python_version()}; "
         f"{args.t_end:g} s of the drillstring from rest, Omega = 16, Wob0 = 1, "
         f"median of {args.repeats}"
     )
     print(
-        f"{'n':>3} {'backend':<9} {'compile [s]':>11} {'wall/sim s [ms]':>16} {'rhs':>8} "
-        f"{'events':>7} {'speed-up':>9}"
+        f"{'n':>5} {'states':>6} {'build [s]':>9} {'backend':<9} {'prepare [s]':>11} "
+        f"{'wall/sim s [ms]':>16} {'rhs':>8} {'events':>7} {'speed-up':>9}"
     )
     for n in args.sizes:
+        print(f"n = {n} ...", file=sys.stderr, flush=True)
         rows = {}
+        start = time.perf_counter()
+        automaton = drillstring(n).compose()
+        build = time.perf_counter() - start
         for backend in ("scipy", "compiled"):
-            automaton = drillstring(n).compose()  # a fresh automaton: compiled from scratch
             rows[backend] = measure(automaton, args.t_end, args.repeats, backend)
         for backend, row in rows.items():
             speedup = rows["scipy"]["per_second"] / row["per_second"]
             print(
-                f"{n:3d} {backend:<9} {row['compile']:11.2f} {1e3 * row['per_second']:16.3f} "
+                f"{n:5d} {len(automaton.states):6d} {build:9.2f} {backend:<9} "
+                f"{row['prepare']:11.2f} {1e3 * row['per_second']:16.3f} "
                 f"{row['rhs']:8d} {row['events']:7d} {speedup:9.1f}"
                 + ("" if row["status"] == "completed" else f"  ({row['status']})")
             )

@@ -117,6 +117,14 @@ def new_run(
     y_old,
     sf,
     si,
+    tA,
+    tB,
+    tC,
+    tE,
+    tE3,
+    tP,
+    tAx,
+    tCx,
 ):
     """A new run: the arrays of its fields, in order."""
     st = structref.new(RUN_TYPE)
@@ -163,4 +171,12 @@ def new_run(
     st.y_old = y_old
     st.sf = sf
     st.si = si
+    st.tA = tA
+    st.tB = tB
+    st.tC = tC
+    st.tE = tE
+    st.tE3 = tE3
+    st.tP = tP
+    st.tAx = tAx
+    st.tCx = tCx
     return st

@@ -75,7 +75,7 @@ from .state import (
     STOP_SOLVER,
     STOPPED,
 )
-from .stepper import METHOD_RK45, evaluate, initial_step, interpolant, step, tableau
+from .stepper import METHOD_RK45, evaluate, initial_step, interpolant, step
 
 __all__ = ["advance", "step_events", "flow_at"]
 
@@ -104,14 +104,13 @@ def _point(run, t, x):
 
 
 @hot
-def _interval(run, kind, rows, t_old, h, y_old, coef):
-    """Record the interpolant of a step."""
+def _interval(run, kind, rows, t_old, h):
+    """Record the interpolant of a step, whose state and coefficients :func:`_step` wrote in
+    the records already."""
     I = field(run, "I")
     n = I[I_NIV]
     field(run, "iv_k")[n, 0], field(run, "iv_k")[n, 1] = kind, rows
     field(run, "iv_s")[n, 0], field(run, "iv_s")[n, 1], field(run, "iv_s")[n, 2] = t_old, t_old, h
-    field(run, "iv_y")[n] = y_old
-    field(run, "iv_c")[n, :rows] = coef[:rows]
     I[I_NIV] = n + 1
 
 
@@ -143,6 +142,8 @@ def _step(run, ctx, tab, method):
     F, I, x, sf, si = fields(run, "F I x sf si")
     K, f, f_new, y_new = fields(run, "K f f_new y_new")
     work, coef, y_old = fields(run, "work coef y_old")
+    if si[SI_DENSE]:  # the step's state and interpolant, straight into the records
+        y_old, coef = field(run, "iv_y")[I[I_NIV]], field(run, "iv_c")[I[I_NIV]]
     t_end = sf[SF_TEND]
     t_old = F[F_T]
     y_old[:] = x
@@ -192,7 +193,7 @@ def _step(run, ctx, tab, method):
     if t_point > t_old:  # scipy keeps no zero-length interval
         _point(run, t_point, x)
         if si[SI_DENSE]:
-            _interval(run, kind, rows, t_old, h, y_old, coef)
+            _interval(run, kind, rows, t_old, h)
 
 
 @jit
@@ -220,7 +221,7 @@ def advance(run):
     F, I, x, sf, si = fields(run, "F I x sf si")
     native = si[SI_NATIVE] != 0
     method = si[SI_METHOD] if native else METHOD_RK45
-    tab = tableau(method)
+    tab = fields(run, "tA tB tC tE tE3 tP tAx tCx")  # borrowed: no references counted
     order = 4 if method == METHOD_RK45 else 7
     t_end = sf[SF_TEND]
     room = (si[SI_CASCADE] + 2) * si[SI_GROUP]

@@ -110,6 +110,7 @@ _RUN_GROUPS = (
     ("wt", "ww", "ev", "g0", "g1", "r0", "r1", "xp", "xr", "A", "b", "jumps", "bad"),
     ("tr_t", "tr_i", "tr_x", "pt_t", "pt_y", "iv_k", "iv_s", "iv_y", "iv_c", "sg"),
     ("K", "f", "f_new", "y_new", "work", "coef", "y_old", "sf", "si"),
+    ("tA", "tB", "tC", "tE", "tE3", "tP", "tAx", "tCx"),  # the tableau (engine.stepper)
 )
 RUN_FIELDS: tuple[str, ...] = tuple(name for group in _RUN_GROUPS for name in group)
 
@@ -169,6 +170,9 @@ _TYPES = {
     "K": _F2,
     "coef": _F2,
     "iv_c": _F3,
+    "tA": _F2,
+    "tP": _F2,
+    "tAx": _F2,
 }  # noqa: E231 - every other field is a vector of floats
 MODEL_TYPE = ModelType([(name, _TYPES.get(name, _F1)) for name in MODEL_FIELDS])
 """The compiled type of every model (the same for all, so that the engine compiles once)."""
@@ -229,6 +233,8 @@ def group_size(layout) -> int:
 
 
 def run(layout, model_: Model, options, rows: int, sf, si) -> tuple[Run, dict[str, np.ndarray]]:
+    from .stepper import tableau
+
     """The :class:`Run` of ``model_`` (laid out as ``layout``) with ``options``, for
     interpolants of at most ``rows`` coefficient rows, and its arrays by field name."""
     n_x, n_s, n_r = layout.n_x, max(layout.n_s, 1), max(layout.n_r, 1)
@@ -282,6 +288,7 @@ def run(layout, model_: Model, options, rows: int, sf, si) -> tuple[Run, dict[st
         np.zeros(n_x),
         sf,
         si,
+        *tableau(int(si[SI_METHOD])),
     ]
     from .build import new_run
 

@@ -27,50 +27,26 @@ from .model import flow, slide
 __all__ = ["tableau", "initial_step", "step", "interpolant", "evaluate"]
 
 
-def _constant(table) -> tuple:
-    """A tableau as nested tuples: compile-time constants that numba's cache can keep."""
-    table = np.asarray(table, dtype=float)
-    return tuple(map(float, table)) if table.ndim == 1 else tuple(map(_constant, table))
-
-
-RK45_A, RK45_B, RK45_C, RK45_E, RK45_P = map(
-    _constant, (_RK45.A, _RK45.B, _RK45.C, _RK45.E, _RK45.P)
-)
-DOP853_A, DOP853_B, DOP853_C = map(_constant, (_DOP853.A, _DOP853.B, _DOP853.C))
-DOP853_E3, DOP853_E5, DOP853_D = map(_constant, (_DOP853.E3, _DOP853.E5, _DOP853.D))
-DOP853_A_EXTRA, DOP853_C_EXTRA = map(_constant, (_DOP853.A_EXTRA, _DOP853.C_EXTRA))
-
 SAFETY = 0.9
 MIN_FACTOR = 0.2
 MAX_FACTOR = 10.0
 METHOD_RK45, METHOD_DOP853 = 0, 1
+TABLEAU = ("tA", "tB", "tC", "tE", "tE3", "tP", "tAx", "tCx")
+"""The run's fields that hold the method's tableau (:mod:`hybridrill.engine.state`)."""
 
 
-@jit
-def tableau(method):
-    """``(A, B, C, E, E3, P, A_EXTRA, C_EXTRA)`` of a method as arrays (RK45: ``E3`` zeros
-    and no extra stages; DOP853: ``E`` is ``E5`` and ``P`` is ``D``)."""
+def tableau(method: int) -> tuple[np.ndarray, ...]:
+    """``(A, B, C, E, E3, P, A_EXTRA, C_EXTRA)`` of a method, from scipy's classes (RK45:
+    ``E3`` zeros and no extra stages; DOP853: ``E`` is ``E5`` and ``P`` is ``D``): the run
+    keeps them (fields :data:`TABLEAU`), so that the compiled code borrows them."""
+    arrays: list[np.ndarray]
     if method == METHOD_RK45:
-        return (
-            np.array(RK45_A),
-            np.array(RK45_B),
-            np.array(RK45_C),
-            np.array(RK45_E),
-            np.zeros(len(RK45_E)),
-            np.array(RK45_P),
-            np.zeros((0, 0)),
-            np.zeros(0),
-        )
-    return (
-        np.array(DOP853_A),
-        np.array(DOP853_B),
-        np.array(DOP853_C),
-        np.array(DOP853_E5),
-        np.array(DOP853_E3),
-        np.array(DOP853_D),
-        np.array(DOP853_A_EXTRA),
-        np.array(DOP853_C_EXTRA),
-    )
+        arrays = [_RK45.A, _RK45.B, _RK45.C, _RK45.E, np.zeros(len(_RK45.E)), _RK45.P]
+        arrays += [np.zeros((0, 0)), np.zeros(0)]
+    else:
+        arrays = [_DOP853.A, _DOP853.B, _DOP853.C, _DOP853.E5, _DOP853.E3, _DOP853.D]
+        arrays += [_DOP853.A_EXTRA, _DOP853.C_EXTRA]
+    return tuple(np.ascontiguousarray(a, dtype=float) for a in arrays)
 
 
 @jit

@@ -72,8 +72,11 @@ RAW = (abi.EVENTS, abi.EVENT_RATES, abi.EVENT_RATES2, abi.SIZES, abi.CONDITIONS)
 HOT = (abi.OUTPUTS, abi.FLOW, abi.OUTPUT_RATES, abi.EVENTS, abi.EVENT_RATES)
 """The quantities evaluated at every stage or step, inlined; the others (second derivatives,
 tolerances, conditions, outputs as written: at events only) call the kernel."""
-UNROLL = 64
-"""A plan of at most this many group members is unrolled (see :attr:`Plan.unrolled`)."""
+UNROLL = 128
+"""A plan of at most this many group members is unrolled (see :attr:`Plan.unrolled`): some
+3x faster per component than the loops (5 against 17 ns per component and flow evaluation on
+drillstring(20)), at a compile time that grows with the members (1.3 s for drillstring(20)'s
+109), where the loops' stays at about 0.5 s whatever the size."""
 # the columns of the layout's instance table (hybridrill.engine.layout.INSTANCE_COLUMNS)
 C_DEF, C_XO, C_PO, C_UO, C_NU, C_YO, C_SO, C_RO, N_COLUMNS = 0, 1, 3, 5, 6, 7, 9, 11, 15
 
