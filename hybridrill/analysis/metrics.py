@@ -319,8 +319,9 @@ def return_map(result: Result, window: tuple[float, float], bit: str = "bit") ->
     onsets = [t for t in stick_onsets(phases) if window[0] <= t <= window[1]]
     if len(onsets) < 2:
         return None
-    at = {s.t_start: s.x_start for s in result.trace}
-    points = np.array([at[t] for t in onsets if t in at])
+    trace = result.trace  # the visit an onset starts: the last one that starts then
+    first = np.searchsorted(trace.event_times, onsets, side="right").tolist()
+    points = np.array([trace[k].x_start for k in first])
     # angles grow without bound; the return map compares the other states
     keep = [i for i, name in enumerate(result.states) if not name.endswith("phi")]
     points = points[:, keep]

@@ -69,9 +69,9 @@ PASSES = {
     ``CONDITIONS``) of every instance's raw event functions into ``out``.
 """
 RAW = (abi.EVENTS, abi.EVENT_RATES, abi.EVENT_RATES2, abi.SIZES, abi.CONDITIONS)
-HOT = (abi.OUTPUTS, abi.FLOW, abi.OUTPUT_RATES, abi.EVENTS, abi.EVENT_RATES)
-"""The quantities evaluated at every stage or step, inlined; the others (second derivatives,
-tolerances, conditions, outputs as written: at events only) call the kernel."""
+HOT = (abi.OUTPUTS, abi.FLOW, abi.OUTPUT_RATES, abi.EVENTS, abi.EVENT_RATES, abi.EXACT_OUTPUTS)
+"""The quantities evaluated at every stage or step, or at every sample of a signal, inlined;
+the others (second derivatives, tolerances, conditions: at events only) call the kernel."""
 UNROLL = 128
 """A plan of at most this many group members is unrolled (see :attr:`Plan.unrolled`): some
 3x faster per component than the loops (5 against 17 ns per component and flow evaluation on
