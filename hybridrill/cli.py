@@ -107,8 +107,10 @@ def _with_backend(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument(
         "--backend",
         choices=BACKENDS,
-        help="what integrates the segments: scipy's solve_ivp, or numba kernels (needs "
-        "pip install 'hybridrill[fast]'); default: the file's, else scipy",
+        help="what integrates the segments between events: the compiled integrator (a "
+        "whole run in one compiled call; RK45 and DOP853) or scipy's solvers (every method); "
+        "the event rules are the same; default: the file's, else compiled where the method "
+        "allows",
     )
     return parser
 

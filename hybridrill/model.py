@@ -110,8 +110,8 @@ class Model:
         t_end: float | None = None,
         **settings: object,
     ) -> list[Result]:
-        """Simulate the model for many parameter points; see :func:`hybridrill.simulate_many`
-        (on the compiled backend, one compiled call runs the event loops of all of them).
+        """Simulate the model for many parameter points, one after the other, the model
+        prepared once; see :func:`hybridrill.simulate_many`.
 
         Parameters
         ----------

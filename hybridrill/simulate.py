@@ -574,9 +574,10 @@ def _diagnose(run: _Run) -> tuple[type[SimulationStopped], str]:
         origin = layout.kernel(i).origins[int(A["m"][i])][j]
         return ChatteringError, (
             f"chattering in mode {where!r} at t = {t:.12g}: the flow pushes the state onto the "
-            f"surface of {origin} from both sides, and it is not affine in that branch, so the "
-            "sliding motion along it is not defined; model the motion on the surface as a mode "
-            "of its own, e.g. a stick mode"
+            f"surface of {origin} from both sides, and the sliding motion along it is not "
+            "defined (the flow is not affine in its branch, or it is coupled to another sliding "
+            "branch, or the equations of the equivalent branches are singular); model the "
+            "motion on the surface as a mode of its own, e.g. a stick mode"
         )
     if reason in (S.STOP_ENTERED, S.STOP_LEFT, S.STOP_ENDED):
         when = {S.STOP_ENTERED: "entered", S.STOP_LEFT: "left", S.STOP_ENDED: "ended in"}[reason]

@@ -161,9 +161,9 @@ def run_points(
     batch.
 
     On the compiled backend the runs of the batch are one call of
-    :meth:`hybridrill.Model.simulate_many` (their event loops run in one compiled call), and
-    ``wall_s`` is a point's share of it plus its metrics; on scipy's, or if a point of the
-    batch is invalid, each point is :func:`run_point`.
+    :meth:`hybridrill.Model.simulate_many` (the runs one after the other, each a call of the
+    compiled loop), and ``wall_s`` is a point's share of it plus its metrics; on scipy's, or if
+    a point of the batch is invalid, each point is :func:`run_point`.
     """
     try:
         model = _model(path)

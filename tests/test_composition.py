@@ -157,3 +157,13 @@ def test_the_mode_is_a_vector_of_component_modes():
     assert set(bit.modes) == {"stick", "transition", "slip"}
     assert bit.t_start[1:].tolist() == bit.t_end[:-1].tolist()
     assert result.trace.mode_at(result.t_final) == result.final_mode
+
+
+def test_exports_refuse_synchronised_edges_by_name():
+    from hybridrill.errors import ModelError
+    from hybridrill.io.exports import to_dot, to_latex, to_spaceex
+
+    composition = _pair(_lamp("follower", None)).compose()
+    for export in (to_dot, to_latex, to_spaceex):
+        with pytest.raises(ModelError, match="'off->on' has the synchronisation label 'switch'"):
+            export(composition)

@@ -43,6 +43,8 @@ INSTANCE_COLUMNS += ("so", "ns", "ro", "nr", "lo", "nl")
 (I_DEF, I_XO, I_NX, I_PO, I_NP, I_UO, I_NU, I_YO, I_NY, I_SO, I_NS, I_RO, I_NR, I_LO, I_NL) = range(
     len(INSTANCE_COLUMNS)
 )
+MAX_EDGES = 63
+"""The most edges a mode may have (the loop marks a mode's edges in the bits of an int64)."""
 # the kernels' tables (hybridrill.kernels.cache.Kernel)
 M_EDGES, M_SURFACES, M_INVARIANT = range(3)
 E_TARGET, E_DIRECTION, E_PRIORITY, E_RESET, E_CONDITION, E_GUARD, E_SYNC, E_INDEX = range(8)
@@ -138,6 +140,12 @@ class Layout:
         self.sync_labels = tuple(labels)
         self.inst = inst
         self.max_edges = max(int(k.modes[:, 0].max(initial=0)) for k in kernels)
+        if self.max_edges > MAX_EDGES:  # the loop keeps a mode's edges as bits of one integer
+            worst = max(kernels, key=lambda k: int(k.modes[:, 0].max(initial=0)))
+            raise ModelError(
+                f"a mode of {worst.name!r} has {self.max_edges} edges; the event loop takes at "
+                f"most {MAX_EDGES} per mode"
+            )
         usrc = np.full(self.n_u, -1, dtype=np.int64)
         udef = np.zeros(self.n_u)
         if composition is None:

@@ -161,8 +161,9 @@ def stop(run, reason, i, j, t):
 @jit
 def limited(run, t, rate, kind, i, mode, index):
     """Check the event limits after an event (``rate``: count it in the rate window, with
-    what it was: ``kind``, instance, mode, index), as
-    :meth:`hybridrill.guards.zeno.EventLimits.check`: the reason to stop, or 0."""
+    what it was: ``kind``, instance, mode, index): ``max_events`` in total and
+    ``max_event_rate`` over the last ``rate_window`` events (docs/semantics.md, "Limits").
+    Returns the reason to stop, or 0."""
     I = field(run, "I")
     if I[I_EVENTS] > field(run, "si")[SI_MAXEVENTS]:
         return stop(run, STOP_EVENTS, i, index, t)
@@ -227,7 +228,7 @@ def choose(run):
             for k in range(ns):
                 raw(mo, abi.EVENTS, i, t, x, s, m, value)
                 v = value[ro + ne + k]
-                if math.isnan(v):
+                if not math.isfinite(v):
                     return stop(run, STOP_NOT_FINITE, i, ne + k, t)
                 if abs(v) > tolerance(tol, size[ro + ne + k]):
                     s[so + k] = 1.0 if v > 0 else -1.0
@@ -572,7 +573,7 @@ def entry(run):
                 if not dedge[d, mode, j, E_GUARD] or cond[ro + j] < 0.5:
                     continue
                 v = value[ro + j]
-                if math.isnan(v):
+                if not math.isfinite(v):
                     return stop(run, STOP_NOT_FINITE, i, j, t)
                 if (pending[i] >> j) & 1:
                     fired = True
@@ -589,6 +590,7 @@ def entry(run):
             n = leaving(run, candidates)
         size_group = _winner(run, candidates, n, group) if n else 0
         if size_group == 0:
+            pending[:] = 0  # they belonged to this instant: a later one crosses anew
             if chatter_i >= 0:
                 return stop(run, STOP_CHATTERING, chatter_i, chatter_k, t)
             return invariants(run, STOP_ENTERED)
@@ -632,7 +634,7 @@ def setup_segment(run):
                 continue
             delta = tolerance(tol, size[ro + j])
             v = value[ro + j]
-            if math.isnan(v):
+            if not math.isfinite(v):
                 return stop(run, STOP_NOT_FINITE, i, j, t)
             direction = dedge[d, mode, j, E_DIRECTION]
             shift, band, shown = 0.0, 0.0, math.nan

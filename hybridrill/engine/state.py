@@ -91,8 +91,9 @@ SF_TEND, SF_RTOL, SF_ATOL, SF_MAXSTEP, SF_TOL, SF_RATE = range(6)
 SI_CHUNK, SI_GROUP, SI_LOCAL = 7, 8, 9
 
 CHUNK = 10_000
-"""After about this many steps the compiled loop returns, so that what it recorded is kept (or
-dropped, without dense output) as the run goes and memory stays bounded."""
+"""After this many steps, or when its records are full (:data:`POINTS` step points, fewer for
+large models), the compiled loop returns, so that what it recorded is kept (or dropped, without
+dense output) as the run goes and memory stays bounded."""
 RECORD_BYTES = 32 * 2**20
 """About the most memory the records of one call of the loop take."""
 POINTS = 1024
@@ -233,10 +234,10 @@ def group_size(layout) -> int:
 
 
 def run(layout, model_: Model, options, rows: int, sf, si) -> tuple[Run, dict[str, np.ndarray]]:
-    from .stepper import tableau
-
     """The :class:`Run` of ``model_`` (laid out as ``layout``) with ``options``, for
     interpolants of at most ``rows`` coefficient rows, and its arrays by field name."""
+    from .stepper import tableau  # (stepper needs the engine's model, which needs this)
+
     n_x, n_s, n_r = layout.n_x, max(layout.n_s, 1), max(layout.n_r, 1)
     N = len(layout.names)
     window = options.rate_window

@@ -106,7 +106,9 @@ def choose_branch(rate_plus: float, rate_minus: float) -> float:
     Parameters
     ----------
     rate_plus, rate_minus : float
-        ``ds/dt`` with the flow evaluated on the ``σ = +1`` and ``σ = -1`` sides.
+        How the surface function moves with the flow evaluated on the ``σ = +1`` and
+        ``σ = -1`` sides: its rate ``ds/dt``, or (as :func:`hybridrill.engine.rules.choose`
+        gives them) the side it moves to, :func:`moves` of its first and second rates.
 
     Returns
     -------

@@ -17,14 +17,15 @@ Three text formats, one function each, and :func:`export`, which picks one for a
   ``\\dot{x} = ...`` and invariant, and each edge's guard, direction, condition and reset.
 
 A :class:`~hybridrill.HybridAutomaton` is exported whole. A
-:class:`~hybridrill.graph.FlatAutomaton` builds its product modes lazily; only the modes
-reachable from the initial mode by following edges (breadth-first, :func:`reachable`) are
-exported, never the whole product.
+:class:`~hybridrill.compose.Composition` (the model of a port graph) has no product automaton;
+for an export it builds the product modes reachable from the initial mode by following edges
+(breadth-first, :func:`reachable`), and only those, never the whole product. A model with
+synchronisation labels is refused (the exports write no synchronisation).
 
-Names. DOT and SpaceEx need identifiers, and the names of a flattened automaton have dots
+Names. DOT and SpaceEx need identifiers, and the names of a composition have dots
 (``bit.omega``). :func:`safe_name` writes each ``.`` as ``__`` (``bit.omega`` ->
 ``bit__omega``) and :func:`original_name` reverses it; an edge label also writes ``->`` as
-``___`` (:func:`safe_label`). A mode of a flattened automaton, a tuple of component modes, is
+``___`` (:func:`safe_label`). A mode of a composition, a tuple of component modes, is
 named by joining them with ``__`` (:func:`mode_name`). A name that would not come back
 unchanged (one that contains ``__`` itself, or ends in ``_`` before a dot) is refused.
 
@@ -56,6 +57,7 @@ from sympy.printing.precedence import precedence
 from sympy.printing.str import StrPrinter
 
 from ..automaton import Automaton, Edge, HybridAutomaton
+from ..compose import Composition
 from ..errors import ModelError
 from ..symbolic import t as TIME
 from ..symbolic.expressions import is_valid_identifier, parse_expression
@@ -91,7 +93,7 @@ FORMATS: tuple[str, ...] = ("dot", "spaceex", "latex")
 """The export formats, as ``hybridrill export --format`` names them."""
 
 MAX_MODES = 10_000
-"""Most modes of a flattened automaton an export visits; beyond, it is refused."""
+"""Most product modes of a composition an export visits; beyond, it is refused."""
 
 SPACEEX_NAMESPACE = "http://www-verimag.imag.fr/xml-namespaces/sspaceex"
 """The XML namespace of SpaceEx model files."""
@@ -145,16 +147,20 @@ def reachable(automaton: Automaton) -> tuple[tuple[Hashable, ...], tuple[Edge, .
     """The modes and edges an export shows.
 
     Every mode and edge of a :class:`~hybridrill.HybridAutomaton`; for any other automaton (a
-    flattened port graph), the modes reachable from the initial mode by following edges,
+    composition of a port graph), the modes reachable from the initial mode by following edges,
     breadth-first, and the edges leaving them.
 
     Raises
     ------
     ModelError
-        If more than :data:`MAX_MODES` modes are reachable.
+        If more than :data:`MAX_MODES` modes are reachable, or an edge has a synchronisation
+        label (the exports write no synchronisation).
     """
     if isinstance(automaton, HybridAutomaton):
+        _unsynchronised(automaton.edges)
         return tuple(automaton.modes), automaton.edges
+    if isinstance(automaton, Composition):
+        _unsynchronised([e for p in automaton.parts for e in p.automaton.edges])
     modes: list[Hashable] = [automaton.initial_mode]
     seen = {automaton.initial_mode}
     edges: list[Edge] = []
@@ -172,6 +178,15 @@ def reachable(automaton: Automaton) -> tuple[tuple[Hashable, ...], tuple[Edge, .
                 modes.append(edge.target)
                 queue.append(edge.target)
     return tuple(modes), tuple(edges)
+
+
+def _unsynchronised(edges) -> None:
+    for edge in edges:
+        if edge.sync is not None:
+            raise ModelError(
+                f"edge {edge.label!r} has the synchronisation label {edge.sync!r}; the exports "
+                "(DOT, SpaceEx, LaTeX) do not write synchronised edges"
+            )
 
 
 # -- names -------------------------------------------------------------------------------------
@@ -205,7 +220,7 @@ def original_label(safe: str) -> str:
 
 def mode_name(automaton: Automaton, key: Hashable) -> str:
     """The name of mode ``key`` in DOT and SpaceEx: the mode's own name, or, for a mode of a
-    flattened automaton (a tuple of component modes), the component modes joined by ``__``
+    composition (a tuple of component modes), the component modes joined by ``__``
     (``("run", "linear", "stick")`` -> ``run__linear__stick``)."""
     return "__".join(automaton.mode_label(key).values())
 
@@ -285,11 +300,11 @@ def _automaton_statements(automaton: Automaton, prefix: str = "") -> list[str]:
 def to_dot(automaton: Automaton) -> str:
     """The automaton as a Graphviz digraph: a node per mode, an arrow per edge.
 
-    Node ids are :func:`mode_name`; node labels are the mode (for a flattened automaton one
+    Node ids are :func:`mode_name`; node labels are the mode (for a composition one
     ``component=mode`` line per component with more than one mode); an arrow's label gives the
     edge's name, ``guard crosses 0 (direction)``, ``if condition``, the priority if not 0, and
     one ``state := value`` line per reset. A point node ``"initial mode"`` points at the initial
-    mode. A flattened automaton shows the modes reachable from its initial mode
+    mode. A composition shows the modes reachable from its initial mode
     (:func:`reachable`).
 
     Returns
@@ -365,7 +380,7 @@ def _combined_dot(name: str, automaton: Automaton, graph: PortGraph) -> str:
         f"digraph {_quote(name)} {{",
         "  rankdir=LR;",
         '  subgraph "cluster_automaton" {',
-        f"    label={_quote('flattened automaton: the modes reachable from the initial mode')};",
+        f"    label={_quote('composition: the product modes reachable from the initial mode')};",
         "    node [shape=box, style=rounded];",
         *("  " + line for line in _automaton_statements(automaton, "mode.")),
         "  }",
@@ -639,7 +654,7 @@ def to_spaceex(automaton: Automaton, *, t_start: float = 0.0) -> str:
     Parameters
     ----------
     automaton : Automaton
-        A closed automaton. A flattened one exports the modes reachable from its initial mode.
+        A closed automaton. A composition exports the modes reachable from its initial mode.
     t_start : float, optional
         The initial time, for the ``initially`` comment when the model uses ``t``.
 
@@ -944,7 +959,7 @@ def _tex_text(text: str) -> str:
 
 
 def _latex_name(name: str) -> str:
-    """The LaTeX of a symbol name: sympy's, with the component of a flattened name as a
+    """The LaTeX of a symbol name: sympy's, with the component of a composed name as a
     superscript (``bit.omega`` -> ``\\omega^{\\mathrm{bit}}``)."""
     component, dot, local = name.rpartition(".")
     if not dot:
@@ -1044,8 +1059,8 @@ def to_latex(automaton: Automaton) -> str:
     A header with the states, parameters and initial condition; a section per mode, with an
     ``align*`` of its flows (``\\dot{x} &= ...``, by :func:`sympy.latex`) and its invariant;
     a section per edge, with an ``align*`` of its guard (``g = 0``, crossed in its direction),
-    condition and reset (``x := ...``). A flattened name ``bit.omega`` is written
-    ``\\omega^{\\mathrm{bit}}``; a flattened automaton shows the modes reachable from its initial
+    condition and reset (``x := ...``). A composed name ``bit.omega`` is written
+    ``\\omega^{\\mathrm{bit}}``; a composition shows the modes reachable from its initial
     mode (:func:`reachable`).
 
     Returns

@@ -54,7 +54,7 @@ __all__ = ["load_model", "loads_model"]
 
 _KINDS = {"float": "number", "int": "int", "str": "str", "bool": "bool"}
 # options.py postpones its annotations, so each field's type is its annotation's text
-_SETTINGS = {f.name: _KINDS[cast(str, f.type)] for f in fields(SimulationOptions)}
+_SETTINGS = {f.name: _KINDS[cast(str, f.type)] for f in fields(SimulationOptions) if f.init}
 """The ``[simulation]`` keys besides ``t_start`` and ``t_end``, with their TOML types."""
 
 

@@ -16,8 +16,10 @@ more than the arithmetic of most components. So the passes over a whole model
   the kernels, :mod:`hybridrill.kernels.cache`), lets LLVM inline and optimise them, and
   compiles it, without numba: a new model costs LLVM's time only.
 
-The evaluator depends on the definitions and the sequence of groups, not on the number of
-instances: a string of 7 inertias and one of 1,000 share one. Its object code is kept in the
+A large model's evaluator (beyond :data:`UNROLL` group members) depends on the definitions and
+the sequence of groups, not on the number of instances: strings of 100 and of 1,000 inertias
+share one; a small model's is unrolled, with its instances as constants. Its object code is kept
+in the
 kernel cache under the hash of what it depends on. Every pass computes what the kernels of the
 instances compute, in the same order (:mod:`hybridrill.engine.model`).
 """

@@ -16,10 +16,11 @@ def simulate_case(case: DrillstringCase, **settings) -> Result:
     instead of failing the test.
 
     The bug (``tests/test_pathological.py``,
-    ``test_a_crossing_inside_the_step_of_another_event_is_located``, marked ``xfail``): a guard
-    that crosses inside the step in which scipy stops for another event is not located, so the
-    run stops with "the state left mode ... outside its invariant". Once it is fixed, nothing is
-    discarded.
+    ``test_a_crossing_inside_the_step_of_another_event_is_located``): a guard that crosses
+    inside the step in which the run stops for another event was not located, and the run
+    stopped with "the state left mode ... outside its invariant". It is fixed (the hidden-dip
+    check runs again on the part of the step up to the event), so nothing is discarded unless
+    it comes back.
 
     Raises
     ------
