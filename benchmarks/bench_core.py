@@ -82,7 +82,7 @@ def main() -> None:
     args = parser.parse_args()
 
     model = load_model(EXAMPLE)
-    settings = dict(method=args.method, rtol=args.rtol, atol=args.atol)
+    settings = dict(method=args.method, rtol=args.rtol, atol=args.atol, backend="scipy")
     start = time.perf_counter()
     first = model.simulate(t_end=args.t_end, **settings)  # compiles
     compile_s = first.timing["compile_s"]

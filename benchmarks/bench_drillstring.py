@@ -346,6 +346,33 @@ def main() -> None:
                 f"{solve_ivp_loop / median:7.1f} {nfev:7d} {n_events:7d} {error:10.2e} {drift:>12} "
                 f"{stick_fraction(omega_b, grid):11.4f}"
             )
+    print(
+        "\nhybridrill (compiled) against the numba loop, warm: blocks of 20 runs of one, then of "
+        "the other, 5 rounds (interleaved, as above, each run finds the caches cold after the "
+        "others)"
+    )
+    for omega in (16.0, 17.0):
+        blocks = {"hybridrill (compiled)": [], "numba loop": []}
+        run = {
+            "hybridrill (compiled)": lambda omega=omega: model.simulate(
+                parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol, backend="compiled"
+            ),
+            "numba loop": lambda omega=omega: numba_loop(omega, args.rtol, args.atol),
+        }
+        for _ in range(5):
+            for name, runner in run.items():
+                for _ in range(20):
+                    start = time.perf_counter()
+                    runner()
+                    blocks[name].append(time.perf_counter() - start)
+        ours, theirs = blocks["hybridrill (compiled)"], blocks["numba loop"]
+        print(
+            f"Omega = {omega:g}: hybridrill min {min(ours) * 1e3:.3f} ms, median "
+            f"{statistics.median(ours) * 1e3:.3f} ms; numba loop min {min(theirs) * 1e3:.3f} ms, "
+            f"median {statistics.median(theirs) * 1e3:.3f} ms; ratio of medians "
+            f"{statistics.median(ours) / statistics.median(theirs):.3f}, of minima "
+            f"{min(ours) / min(theirs):.3f}"
+        )
     cold, warm = compile_times()
     print(
         f"\ncompiled backend, compile time of this model in a fresh process: {cold:.2f} s with "

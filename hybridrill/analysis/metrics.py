@@ -194,7 +194,7 @@ def model_metrics(
     try:
         if recorder is not None:
             metrics = recorder.metrics(result)
-        elif any(piece.sol is None for piece in result.trajectory.pieces):
+        elif result.trajectory.interpolants is None:  # no dense output kept
             return {}
         else:
             metrics = drillstring_metrics(
