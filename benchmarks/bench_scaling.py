@@ -42,9 +42,10 @@ def measure(automaton, t_end: float, repeats: int, backend: str) -> dict:
     start = time.perf_counter()
     layout_of(automaton)
     prepare = time.perf_counter() - start
-    first, _ = run(automaton, t_end, backend)
+    run(automaton, t_end, backend)  # not kept: a long run of a large model holds gigabytes
     walls = []
     for _ in range(repeats):
+        result = None  # the previous run's records freed first
         start = time.perf_counter()
         result, message = run(automaton, t_end, backend)
         walls.append(time.perf_counter() - start)

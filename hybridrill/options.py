@@ -38,10 +38,10 @@ class SimulationOptions:
     max_events : int
         Largest number of discrete events (edges and surface crossings) in a run.
     max_event_rate : float
-        Largest number of events per unit of simulated time, measured over the last
-        ``rate_window`` events. A run beyond it is stopped as Zeno.
+        Largest number of events of one component per unit of simulated time, measured over
+        its last ``rate_window`` events. A run beyond it is stopped as Zeno.
     rate_window : int
-        Number of recent events the rate is measured over.
+        Number of recent events of a component the rate is measured over.
     max_cascade : int
         Largest number of edges taken at one instant.
     guard_tol : float

@@ -542,13 +542,22 @@ def _compile_clock() -> float:
     return compile_seconds()
 
 
+def _shortened(modes: str, shown: int = 8) -> str:
+    """A mode vector's text cut to its first ``shown`` components (a model of a thousand cells
+    would fill the screen)."""
+    parts = modes.split(";")
+    if len(parts) <= shown:
+        return modes
+    return ";".join(parts[:shown]) + f";... ({len(parts) - shown} more components)"
+
+
 def _diagnose(run: _Run) -> tuple[type[SimulationStopped], str]:
     """Why the run stopped, in words (from the loop's stop code)."""
     A, layout, opts = run.A, run.layout, run.options
     F, I = A["F"], A["I"]  # noqa: E741
     reason, i, j = int(I[S.I_STOP]), int(I[S.I_STOP_I]), int(I[S.I_STOP_J])
     t = float(F[S.F_STOP_T])
-    where = run.describe()
+    where = _shortened(run.describe())
     if reason == S.STOP_EVENTS:
         return (
             ZenoError,
@@ -581,12 +590,15 @@ def _diagnose(run: _Run) -> tuple[type[SimulationStopped], str]:
         )
     if reason in (S.STOP_ENTERED, S.STOP_LEFT, S.STOP_ENDED):
         when = {S.STOP_ENTERED: "entered", S.STOP_LEFT: "left", S.STOP_ENDED: "ended in"}[reason]
-        invariant = layout.part(i).modes[layout.mode_name(i, j)].invariant
+        mode_name = layout.mode_name(i, j)
+        invariant = layout.part(i).modes[mode_name].invariant
         from .symbolic import condition_text
 
+        who = "the state" if layout.single else f"component {layout.names[i]!r}"
         return SolverError, (
-            f"the state {when} mode {where!r} at t = {t:.12g} outside its invariant "
+            f"{who} {when} mode {mode_name!r} at t = {t:.12g} outside its invariant "
             f"{condition_text(invariant)}; the mode's guards do not cover its boundary"
+            + ("" if layout.single else f" (the model's modes: {where})")
         )
     if reason == S.STOP_RESET:
         label = layout.edge_label(i, int(A["m"][i]), j)
@@ -624,15 +636,16 @@ def _diagnose(run: _Run) -> tuple[type[SimulationStopped], str]:
 
 
 def _cycling(run: _Run):
-    """The events of the rate window at the stop, by name."""
+    """The events of the rate window that filled up (its instance's), by name."""
     from collections import Counter
 
     A, layout = run.A, run.layout
     window = run.options.rate_window
-    total = int(A["I"][S.I_NRATE])
+    owner = max(int(A["I"][S.I_STOP_I]), 0)  # whose window filled up
+    total = int(A["nrate"][owner])
     names = []
     for k in range(max(total - window, 0), total):
-        kind, i, mode, index = A["ww"][k % window].tolist()
+        kind, i, mode, index = A["ww"][owner * window + k % window].tolist()
         if kind == S.WK_EDGE:
             names.append(layout.edge_label(i, mode, index))
             continue

@@ -29,6 +29,7 @@ from hybridrill import (
     simulate_many,
 )
 from hybridrill.analysis import component_phases, stick_onsets
+from hybridrill.components import drillstring as drillstring_graph
 from hybridrill.options import SimulationOptions
 from hybridrill.testing import drillstring_models, rig_models, simulate_case
 
@@ -381,16 +382,48 @@ def test_a_sweep_batch_gives_the_rows_of_single_runs():
 @given(st.one_of(rig_models(backward=None), drillstring_models(sizes=(2,), wobs=("constant",))))
 def test_the_compiled_loop_takes_the_edges_scipy_takes(case):
     """Random bits on a pipe (turned backwards too) and two-inertia strings: both backends
-    take the same edges, at times within 1e-6 s, and end in the same state. (Examples: those
-    of the hypothesis profile: 25 in CI, 300 with ``HYPOTHESIS_PROFILE=thorough``.)"""
+    take the same edges, at times within 5e-6 s, and end in the same state. (Examples: those
+    of the hypothesis profile: 25 in CI, 300 with ``HYPOTHESIS_PROFILE=thorough``.) The
+    backends' step sequences may part where the error norm is at rounding level (see the next
+    test); the times then differ by the integration error, up to 1.2e-6 s measured at rtol
+    1e-10 on a slow breakaway."""
     runs = [simulate_case(case, backend=b, rtol=1e-10, atol=1e-12) for b in ("scipy", "compiled")]
     a, b = (_events(run) for run in runs)
     assert [e for _, e in b] == [e for _, e in a]
-    assert max((abs(x - y) for (x, _), (y, _) in zip(a, b)), default=0.0) < 1e-6
+    assert max((abs(x - y) for (x, _), (y, _) in zip(a, b)), default=0.0) < 5e-6
     assert runs[1].final_mode == runs[0].final_mode
     np.testing.assert_allclose(
         list(runs[1].final_state.values()), list(runs[0].final_state.values()), rtol=1e-5, atol=1e-7
     )
+
+
+def test_the_backends_part_by_rounding_where_the_error_norm_is_rounding():
+    """Found by the test above: a string whose table accelerates at a nearly constant rate from
+    rest. The true local error of the first steps is zero, so the error norm is rounding, and
+    the compiled sums (in loop order) and numpy's dot products round differently: from the
+    second step the step sizes differ. Both are accurate to their tolerance: against an rtol
+    1e-13 reference the breakaway is 1.2e-6 s late on the scipy backend, 1e-9 s on the
+    compiled one."""
+    parameters = {"Omega": 2.75, "k": 0.049787068367863944, "c": 0.0078125}
+    settings = {
+        "table.Jr": 0.25, "table.cr": 0.125, "table.Tcr": 0.0, "pid.Kp": 1.0, "pid.Kd": 13.0,
+        "pid.Ki": 6.0, "pid.umax": 15.0, "bit.Jb": 0.1353352832366127, "bit.cb": 0.0,
+        "bit.Dv": 6.14421235332821e-06, "bit.Rb": 1.0, "bit.mu_sb": 1.0, "bit.mu_cb": 0.5,
+        "bit.gamma_b": 1.0,
+    }  # fmt: skip
+    model = drillstring_graph(2, parameters=parameters).compose()
+
+    def breakaway(backend, rtol, atol):
+        run = simulate(model, 8.0, parameters=settings, backend=backend, rtol=rtol, atol=atol)
+        return run, run.trace.times("bit.stick->transition")[0]
+
+    reference = breakaway("scipy", 1e-13, 1e-15)[1]
+    scipy_run, scipy_time = breakaway("scipy", 1e-10, 1e-12)
+    compiled_run, compiled_time = breakaway("compiled", 1e-10, 1e-12)
+    assert scipy_run.trajectory.t[1] == compiled_run.trajectory.t[1]  # the same first step
+    assert scipy_run.trajectory.t[2] != compiled_run.trajectory.t[2]  # then they part
+    assert abs(compiled_time - reference) < 1e-8
+    assert 1e-6 < abs(scipy_time - reference) < 2e-6
 
 
 def test_a_long_run_pauses_the_loop_and_goes_on_unchanged(drillstring):

@@ -111,6 +111,29 @@ def test_a_bit_started_on_its_band_edge_and_braking_enters_the_band(law):
     assert result.trace[0].t_end < 1e-6
 
 
+def test_a_state_that_leaves_its_mode_through_a_band_just_left_takes_that_edge():
+    """A contact with no static friction (``Fs = 0``: a cell of a vertical well) at rest under a
+    torque that starts with zero first and second derivatives: the guard ``T - Fs`` stays on
+    its surface, so a band replaces it; the band is left on the guard's firing side with the
+    state out of ``stick``'s invariant: the edge fires there (it used to stop the run with an
+    invariant violation)."""
+    automaton = HybridAutomaton(
+        ["w"],
+        [Mode("stick", {"w": "0"}, "t**3 <= Fs"), Mode("slip", {"w": "t**3"})],
+        [Edge("stick", "slip", "t**3 - Fs", "rising")],
+        parameters={"Fs": 0.0},
+        initial_state={"w": 0.0},
+    )
+    for backend in ("compiled", "scipy"):
+        with bounded():
+            result = simulate(automaton, 1.0, backend=backend, **TIGHT)
+        assert result.status == "completed"
+        assert result.trace.edges == ["stick->slip"]
+        switch = result.trace[0].t_end
+        assert 0.0 < switch < 1e-2  # where t**3 leaves its band of 4*delta
+        assert result.trajectory.y[0, -1] == pytest.approx((1.0 - switch**4) / 4, rel=1e-8)
+
+
 # -- grazing guards -----------------------------------------------------------------------------
 def oscillator(level, direction="rising"):
     """x = sin(t); the guard ``x - level`` (``level - x`` for a falling edge, so that the

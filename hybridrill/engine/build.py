@@ -87,6 +87,9 @@ def new_run(
     I,
     wt,
     ww,
+    nrate,
+    entered,
+    prior,
     ev,
     g0,
     g1,
@@ -141,6 +144,9 @@ def new_run(
     st.I = I
     st.wt = wt
     st.ww = ww
+    st.nrate = nrate
+    st.entered = entered
+    st.prior = prior
     st.ev = ev
     st.g0 = g0
     st.g1 = g1

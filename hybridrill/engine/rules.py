@@ -7,7 +7,8 @@ Everything a run does at an event, on a model of any number of components, in th
 * :func:`choose` picks the branch of every discontinuity surface at an entry (the side the
   flow moves the state to), marks the surfaces the state slides along, and :func:`slidable`
   checks that the sliding motion is defined;
-* :func:`entry` is the entry cascade: the guards past their surface on their firing side fire,
+* :func:`entry` is the entry cascade: the guards past their surface on their firing side fire
+  (in the instances the entry enters; a bystander's only if it jumped past at the event),
   the guards that crossed at the last instant and are still pending fire, a guard on its
   surface that leaves the mode's invariant fires (:func:`leaving`); the winner (priority, then
   component order, then declaration order) is taken with its synchronised partners
@@ -22,7 +23,9 @@ Everything a run does at an event, on a model of any number of components, in th
   zero and back (:mod:`hybridrill.guards.verify`), a crossing before the one found;
 * :func:`after_segment` takes the edge that wins among the events at the instant the segment
   stopped (the simultaneity rule), marks the others pending, or restarts in the same mode; and
-  checks the invariants and the event limits.
+  checks the invariants (not those of an instance whose band was left: its entry does; an
+  edge's band left on the firing side out of the invariant takes the edge,
+  :func:`_left_through`) and the event limits.
 
 A rule that stops the run returns the reason (``STOP_*``) and sets ``I[I_STOP]``, the instance
 ``I[I_STOP_I]`` and index ``I[I_STOP_J]`` it concerns; zero means go on.
@@ -97,7 +100,6 @@ from .state import (
     I_INSTANT,
     I_LOCATED,
     I_NE,
-    I_NRATE,
     I_NSL,
     I_NTR,
     I_NTRX,
@@ -160,24 +162,26 @@ def stop(run, reason, i, j, t):
 
 @jit
 def limited(run, t, rate, kind, i, mode, index):
-    """Check the event limits after an event (``rate``: count it in the rate window, with
-    what it was: ``kind``, instance, mode, index): ``max_events`` in total and
-    ``max_event_rate`` over the last ``rate_window`` events (docs/semantics.md, "Limits").
-    Returns the reason to stop, or 0."""
+    """Check the event limits after an event (``rate``: count it in the rate window of its
+    instance ``i``, with what it was: ``kind``, mode, index): ``max_events`` in total and
+    ``max_event_rate`` over the instance's last ``rate_window`` events (docs/semantics.md,
+    "Limits"). Returns the reason to stop, or 0."""
     I = field(run, "I")
     if I[I_EVENTS] > field(run, "si")[SI_MAXEVENTS]:
         return stop(run, STOP_EVENTS, i, index, t)
     if not rate:
         return 0
     window = field(run, "si")[SI_WINDOW]
-    times, what = fields(run, "wt ww")
-    slot = I[I_NRATE] % window
+    times, what, counted = fields(run, "wt ww nrate")
+    k = max(i, 0)
+    base = k * window
+    slot = base + counted[k] % window
     times[slot] = t
     what[slot, 0], what[slot, 1], what[slot, 2], what[slot, 3] = kind, i, mode, index
-    I[I_NRATE] += 1
-    if I[I_NRATE] < window:
+    counted[k] += 1
+    if counted[k] < window:
         return 0
-    oldest = times[I[I_NRATE] % window]
+    oldest = times[base + counted[k] % window]
     span = t - oldest
     if span * field(run, "sf")[SF_RATE] >= window:
         return 0
@@ -430,6 +434,7 @@ def take(run, group, n):
         I[I_NTRX] += 2 * nx
         m[i] = target
         field(run, "pending")[i] = 0
+        field(run, "entered")[i] = 1
     x[:] = after
     I[I_INSTANT] += 1
     I[I_TRANS] += n
@@ -465,16 +470,17 @@ def _winner(run, candidates, n_candidates, group):
 
 
 @jit
-def invariants(run, when):
-    """Check every instance's invariant at the current instant (the inputs in the workspace):
-    ``when`` is the reason to stop if one fails (entered, left, ended in). Returns it, or 0."""
+def invariants(run, when, exempt=-1):
+    """Check every instance's invariant at the current instant (the inputs in the workspace),
+    but instance ``exempt``'s: ``when`` is the reason to stop if one fails (entered, left,
+    ended in). Returns it, or 0."""
     mo = run.model
     if not field(run, "si")[SI_INVARIANTS]:
         return 0
     inst, dmode = fields(mo, "inst dmode")
     t, x, s, m = field(run, "F")[F_T], field(run, "x"), field(run, "s"), field(run, "m")
     for i in range(inst.shape[0]):
-        if dmode[inst[i, I_DEF], m[i], M_INVARIANT]:
+        if i != exempt and dmode[inst[i, I_DEF], m[i], M_INVARIANT]:
             if not holds(mo, i, t, x, s, m, field(run, "sf")[SF_TOL]):
                 return stop(run, when, i, m[i], t)
     return 0
@@ -486,7 +492,7 @@ def leaving(run, candidates):
     of their instance's invariant (the state is on the boundary of its mode and leaving it),
     appended to ``candidates`` from row 0: their number. The test looks a moment ``h`` ahead
     along the flow, ``h`` such that the guard moves by ``10*delta`` (by its second derivative
-    when the first vanishes)."""
+    when the first vanishes, the state then extrapolated to second order too)."""
     mo = run.model
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     F, x, s, m, skip = fields(run, "F x s m skip")
@@ -513,7 +519,8 @@ def leaving(run, candidates):
                 all_rates(mo, t, x, s, m)
                 rated = True
             r = rate[ro + j]
-            if r != 0.0:
+            curved = r == 0.0  # the guard moves by its second derivative: so does the state
+            if not curved:
                 h = 10.0 * delta / abs(r)
             else:
                 if not seconds:
@@ -526,9 +533,9 @@ def leaving(run, candidates):
                 h = math.sqrt(20.0 * delta / abs(r))
             if r * direction <= 0 or cond[ro + j] < 0.5:
                 continue
-            xd = field(mo, "xd")
+            xd, xdd = fields(mo, "xd xdd")
             for k in range(x.size):
-                ahead[k] = x[k] + h * xd[k]
+                ahead[k] = x[k] + h * xd[k] + (0.5 * h * h * xdd[k] if curved else 0.0)
             outputs(mo, t + h, ahead, s, m)
             if not holds(mo, i, t + h, ahead, s, m, tol):
                 candidates[n, 0], candidates[n, 1] = i, j
@@ -548,6 +555,7 @@ def entry(run):
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     F, I, m = fields(run, "F I m")
     skip, forced, pending = fields(run, "skip forced pending")
+    entered, prior = fields(run, "entered prior")
     tol = field(run, "sf")[SF_TOL]
     N = inst.shape[0]
     width = field(mo, "dedge").shape[2]
@@ -579,9 +587,10 @@ def entry(run):
                     fired = True
                 elif (skip[i] >> j) & 1:
                     fired = False
-                else:
-                    fired = fires_at_entry(
-                        v, tolerance(tol, size[ro + j]), dedge[d, mode, j, E_DIRECTION]
+                else:  # past its surface; an instance not entered: only if it jumped there
+                    delta, direction = tolerance(tol, size[ro + j]), dedge[d, mode, j, E_DIRECTION]
+                    fired = fires_at_entry(v, delta, direction) and (
+                        entered[i] or not fires_at_entry(prior[ro + j], delta, direction)
                     )
                 if fired:
                     candidates[n, 0], candidates[n, 1] = i, j
@@ -947,6 +956,26 @@ def detect(run, t_old, t_new, y_new, step, sliding):
 
 
 @jit
+def _left_through(run, q, cond):
+    """Whether the band ``q`` of an edge's guard (a guard that stayed on its surface) was left
+    on the guard's firing side with the state out of its instance's invariant: the state left
+    its mode through that surface, and the edge fires."""
+    mo = run.model
+    ev = field(run, "ev")
+    inst, dmode, dedge = fields(mo, "inst dmode dedge")
+    t, x, s, m = field(run, "F")[F_T], field(run, "x"), field(run, "s"), field(run, "m")
+    i, j = int(ev[q, EV_INST]), int(ev[q, EV_RAW])
+    d, ro = inst[i, I_DEF], inst[i, I_RO]
+    if not dmode[d, m[i], M_INVARIANT] or cond[ro + j] < 0.5:
+        return False
+    raw(mo, abi.EVENTS, i, t, x, s, m, field(mo, "raw"))
+    moved = field(mo, "raw")[ro + j] - ev[q, EV_SHIFT]
+    if moved * dedge[d, m[i], j, E_DIRECTION] <= 0.0:
+        return False
+    return not holds(mo, i, t, x, s, m, field(run, "sf")[SF_TOL])
+
+
+@jit
 def after_segment(run):
     """What happens at the instant the segment stopped (it did not reach the end): the events
     that happened there (the located one, and every other that :func:`crossed` since the last
@@ -965,6 +994,9 @@ def after_segment(run):
         _prepare(run, t, x, None)
     raw(mo, abi.CONDITIONS, -1, t, x, s, m, field(mo, "cond"))
     cond = field(mo, "cond")
+    raw(mo, abi.EVENTS, -1, t, x, s, m, field(run, "prior"))  # before the event
+    entered = field(run, "entered")
+    entered[:] = 0
     happened = np.zeros(ne, dtype=np.bool_)
     N = inst.shape[0]
     candidates = np.empty((ne + 1, 2), dtype=np.int64)
@@ -983,7 +1015,13 @@ def after_segment(run):
         if ev[q, EV_KIND] == K_EDGE and not band and cond[inst[i, I_RO] + j] > 0.5:
             candidates[n, 0], candidates[n, 1] = i, j
             n += 1
-    code = invariants(run, STOP_LEFT)
+    exempt = -1  # a band left: its instance's invariant is the entry's to check
+    if n == 0 and ev[located, EV_BAND] > 0.0:
+        exempt = int(ev[located, EV_INST])
+        if ev[located, EV_KIND] == K_EDGE and _left_through(run, located, cond):
+            candidates[0, 0], candidates[0, 1] = exempt, int(ev[located, EV_RAW])
+            n = 1
+    code = invariants(run, STOP_LEFT, exempt)
     if code:
         return code
     size_group = _winner(run, candidates, n, group) if n else 0
@@ -1014,6 +1052,7 @@ def after_segment(run):
         band = ev[q, EV_BAND] > 0.0
         kind = ev[q, EV_KIND]
         i = int(ev[q, EV_INST])
+        entered[i] = 1  # a restart enters the instances whose events happened
         if (kind == K_SURFACE or kind == K_SLIDE) and not band:
             crossings += 1
         if band and kind == K_EDGE:

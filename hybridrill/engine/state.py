@@ -24,7 +24,10 @@ edges' conditions (``cond``), and scratch (``one``, ``after``).
   ``owners``), the guards that crossed at the last event and have not fired yet (``pending``,
   bits per instance);
 * the scalars ``F`` (floats, indexed by the ``F_*`` constants) and ``I`` (integers, ``I_*``);
-* the event-rate window (``wt`` times, ``ww`` what each event was); the segment's event table
+* the event-rate windows, one per instance (``wt`` times, ``ww`` what each event was, rows
+  ``i*window`` on of instance ``i``; ``nrate`` the events each has counted); which instances
+  the next entry enters (``entered``: all at the start, then those an event concerned) and
+  the raw event functions just before the event (``prior``); the segment's event table
   ``ev`` (columns ``EV_*``) with the events' values and rates at the last two step points
   (``g0``, ``g1``, ``r0``, ``r1``); the state at the step before an event (``xp``) and at a
   root (``xr``); the sliding system (``A``, ``b``); the surfaces' jumps; the first time the
@@ -55,8 +58,8 @@ F_T, F_T0, F_TPREV, F_H, F_STOP_T, F_SPAN = range(6)
 N_F = 8
 # integer scalars
 (I_PHASE, I_STOP, I_STOP_I, I_STOP_J, I_EVENTS, I_TRANS, I_CROSS, I_STEPS, I_RHS) = range(9)
-(I_SEGS, I_NE, I_NSL, I_LOCATED, I_NRATE, I_INSTANT, I_NTR, I_NTRX, I_NPT) = range(9, 18)
-(I_NIV, I_NSG, I_FINISHED, I_FAILED) = range(18, 22)
+(I_SEGS, I_NE, I_NSL, I_LOCATED, I_INSTANT, I_NTR, I_NTRX, I_NPT) = range(9, 17)
+(I_NIV, I_NSG, I_FINISHED, I_FAILED) = range(17, 21)
 N_I = 24
 
 # phases of the loop
@@ -108,7 +111,8 @@ _MODEL_GROUPS = (
 MODEL_FIELDS: tuple[str, ...] = tuple(name for group in _MODEL_GROUPS for name in group)
 _RUN_GROUPS = (
     ("model", "x", "m", "s", "skip", "forced", "sliding", "owners", "pending", "F", "I"),
-    ("wt", "ww", "ev", "g0", "g1", "r0", "r1", "xp", "xr", "A", "b", "jumps", "bad"),
+    ("wt", "ww", "nrate", "entered", "prior", "ev", "g0", "g1", "r0", "r1", "xp", "xr"),
+    ("A", "b", "jumps", "bad"),
     ("tr_t", "tr_i", "tr_x", "pt_t", "pt_y", "iv_k", "iv_s", "iv_y", "iv_c", "sg"),
     ("K", "f", "f_new", "y_new", "work", "coef", "y_old", "sf", "si"),
     ("tA", "tB", "tC", "tE", "tE3", "tP", "tAx", "tCx"),  # the tableau (engine.stepper)
@@ -160,6 +164,8 @@ _TYPES = {
     "I": _I1,
     "si": _I1,
     "ww": _I2,
+    "nrate": _I1,
+    "entered": _I1,
     "tr_i": _I2,
     "iv_k": _I2,
     "sg": _I2,
@@ -257,8 +263,11 @@ def run(layout, model_: Model, options, rows: int, sf, si) -> tuple[Run, dict[st
         np.zeros(N, dtype=np.int64),
         np.zeros(N_F),
         np.zeros(N_I, dtype=np.int64),
-        np.zeros(window),
-        np.zeros((window, 4), dtype=np.int64),
+        np.zeros(N * window),
+        np.zeros((N * window, 4), dtype=np.int64),
+        np.zeros(N, dtype=np.int64),
+        np.ones(N, dtype=np.int64),
+        np.zeros(n_r),
         np.zeros((n_events, N_EV)),
         np.zeros(n_events),
         np.zeros(n_events),

@@ -215,8 +215,16 @@ def _write(path: pathlib.Path, source: str) -> None:
 
 
 def _cached(folder: pathlib.Path, name: str, function: str) -> bool:
-    """Whether numba's cache beside module ``name`` holds ``function``."""
-    return any((folder / "__pycache__").glob(f"{name}.{function}-*.nbi"))
+    """Whether numba's cache of module ``name`` holds ``function``: beside the module, or
+    under ``NUMBA_CACHE_DIR`` where numba keeps it if that is set."""
+    from numba.core import caching, config
+
+    where = folder / "__pycache__"
+    user = getattr(config, "CACHE_DIR", "")
+    if user:
+        subpath = caching._CacheLocator.get_suitable_cache_subpath(str(folder / f"{name}.py"))
+        where = pathlib.Path(user) / subpath
+    return any(where.glob(f"{name}.{function}-*.nbi"))
 
 
 def _load(automaton: HybridAutomaton, key: str) -> Kernel:
