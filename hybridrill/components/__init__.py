@@ -19,16 +19,24 @@ type               function                    equations (Navarro-López & Suár
 ``harmonic_wob``   :func:`harmonic_wob`        (9)
 ``wob_feedback``   :func:`wob_feedback`        (10)
 ``shock_sub``      :func:`shock_sub`           (11), (12)
+``contact_cell``   :func:`contact_cell`        a cell on the wall (Aarsnes & Shor 2018)
+``pi_speed``       :func:`pi_speed`            PI speed loop, lagged set-point (same paper)
 =================  ==========================  =============================================
+
+:func:`drillstring` builds the paper's string of any number of inertias; :func:`field_string`
+a field-scale string of cells on the borehole wall from its geometry
+(:class:`~hybridrill.components.well.StringGeometry`).
 """
 
 from collections.abc import Callable, Mapping
 
 from ..ports import Subsystem
 from .bit import bit
+from .contact import contact_cell
 from .coupling import pipe, shock_sub
+from .field import FIELD_DEFAULTS, field_string, synthetic_geometry
 from .inertia import inertia, rotary_table
-from .pid import pid
+from .pid import pi_speed, pid
 from .string import drillstring
 from .wob import constant_wob, harmonic_wob, wob_feedback
 
@@ -42,6 +50,8 @@ TYPES: Mapping[str, Callable[..., Subsystem]] = {
     "harmonic_wob": harmonic_wob,
     "wob_feedback": wob_feedback,
     "shock_sub": shock_sub,
+    "contact_cell": contact_cell,
+    "pi_speed": pi_speed,
 }
 """Component types by name; options (``law`` of ``bit``, ``anti_windup`` of ``pid``) are the
 functions' keyword arguments."""
@@ -57,5 +67,10 @@ __all__ = [
     "harmonic_wob",
     "wob_feedback",
     "shock_sub",
+    "contact_cell",
+    "pi_speed",
     "drillstring",
+    "field_string",
+    "synthetic_geometry",
+    "FIELD_DEFAULTS",
 ]

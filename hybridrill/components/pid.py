@@ -1,8 +1,10 @@
-"""The saturated PID top-drive speed controller of eqs. (5)-(6)."""
+"""Top-drive speed controllers: the saturated PID of eqs. (5)-(6), and a PI speed loop with a
+lagged set-point."""
 
 from __future__ import annotations
 
 import functools
+import math
 
 import sympy as sp
 
@@ -11,7 +13,7 @@ from ..modes.saturation import saturation
 from ..ports import Subsystem, inputs, outputs
 from ..symbolic import t
 
-__all__ = ["pid"]
+__all__ = ["pid", "pi_speed"]
 
 
 @functools.cache
@@ -61,3 +63,35 @@ def pid(anti_windup: bool = False) -> Subsystem:
     ports = [*inputs(angle="angle", speed="speed"), *outputs(torque="torque", raw="torque")]
     kind = "with anti-windup" if anti_windup else "without anti-windup"
     return Subsystem(automaton, ports, type_name="pid", description=f"saturated PID, {kind}")
+
+
+@functools.cache
+def pi_speed() -> Subsystem:
+    """A top drive's PI speed controller with a lagged set-point (Aarsnes & Shor 2018).
+
+    ``torque = kp*(w_sp - speed) + ki*z``, ``z' = w_sp - speed``, and the set-point follows
+    the commanded speed through a first-order lag, ``w_sp' = (w_cmd - w_sp)/T_sp`` (from
+    ``w_sp = 0``: a start-up ramp). No saturation.
+
+    Notes
+    -----
+    Ports: input ``speed`` (of the top drive); output ``torque``. States ``z``, ``w_sp``.
+    Parameters ``w_cmd`` (rad/s), ``kp`` (N m s/rad), ``ki`` (N m/rad), ``T_sp`` (s); the
+    defaults are the paper's stiff controller (``kp = 38e3``, ``ki = 100e3``, ``T_sp = 1``)
+    at 60 rpm.
+    """
+    z, w_sp, speed = sp.symbols("z w_sp speed")
+    w_cmd, kp, ki, T_sp = sp.symbols("w_cmd kp ki T_sp")
+    automaton = HybridAutomaton(
+        ["z", "w_sp"],
+        [Mode("run", {"z": w_sp - speed, "w_sp": (w_cmd - w_sp) / T_sp})],
+        parameters={"w_cmd": 2 * math.pi, "kp": 38e3, "ki": 100e3, "T_sp": 1.0},
+        inputs=["speed"],
+        outputs={"torque": kp * (w_sp - speed) + ki * z},
+        name="pi_speed",
+        constraints=["kp >= 0", "ki >= 0", "T_sp > 0"],
+    )
+    ports = [*inputs(speed="speed"), *outputs(torque="torque")]
+    return Subsystem(
+        automaton, ports, type_name="pi_speed", description="PI speed control, lagged set-point"
+    )

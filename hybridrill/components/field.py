@@ -1,0 +1,137 @@
+"""A builder for field-scale strings: a top drive turning a string of cells that each stick
+and slip against the borehole wall (Aarsnes & Shor 2018, ``../shared/spec/aarsnes2018-model.md``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from ..errors import ModelError
+from ..graph import PortGraph
+from .contact import contact_cell
+from .coupling import pipe
+from .inertia import inertia, rotary_table
+from .pid import pi_speed
+from .well import Section, StringGeometry, WellProfile
+
+__all__ = ["field_string", "FIELD_DEFAULTS", "synthetic_geometry", "cell_intervals"]
+
+FIELD_DEFAULTS: Mapping[str, float] = {
+    "rpm": 60.0,
+    "mu": 0.3,
+    "f_rat": 0.65,
+    "w_c": 1.0,
+    "kt": 1.0 / 6.0,
+    "I_TD": 2900.0,
+    "kp": 38e3,
+    "ki": 100e3,
+    "T_sp": 1.0,
+}
+"""Model-level parameters of :func:`field_string`, the synthetic case's values: commanded
+speed ``rpm``, friction factor ``mu``, kinetic over static friction ``f_rat``, velocity band
+``w_c`` (rad/s), viscous damping constant ``kt`` (1/s), top-drive inertia ``I_TD`` (kg m^2),
+and the PI speed controller's ``kp`` (N m s/rad), ``ki`` (N m/rad) and set-point lag ``T_sp``
+(s).
+
+``kt`` is the constant of the continuous model, ``rho J w' + tau_x = -kt rho J w - F``. The
+spec and the paper's parameter file give ``kt = 100``, but the published scheme applies it as
+``dt*kt`` per step of length ``dt`` to each Riemann invariant, which is the continuous constant
+``2 kt dt``: 1/6 1/s at the authors' 1,000 cells (``dt = 0.01/12`` s), the default here. Taken
+literally, 100 1/s would damp the string in 10 ms, and the top drive would need some 250 kN m
+to turn it at 60 rpm instead of the paper's 10 kN m."""
+
+
+def synthetic_geometry(md: float = 2500.0) -> StringGeometry:
+    """The synthetic case of Aarsnes & Shor (2018) at measured depth ``md`` (m): their "Well A"
+    trajectory (vertical to 1,500 m, building linearly to 60 degrees at 2,100 m, then 60
+    degrees), 230 m of collars under drill pipe."""
+    if not md > 230.0:
+        raise ModelError(
+            f"the synthetic string has 230 m of collars; MD must exceed that, got {md}"
+        )
+    well = WellProfile([0.0, 1500.0, 2100.0], [0.0, 0.0, 60.0])
+    rho = 7850.0
+    pipe_section = Section("pipe", md - 230.0, 0.146529, 0.123024, 61e9, rho)
+    collars = Section("collars", 230.0, 2 * 0.0835906, 0.0, 67e9, rho, J=8.4937e-5, A=1.55634e-2)
+    return StringGeometry([pipe_section, collars], well)
+
+
+def cell_intervals(length: float, cells: int) -> list[tuple[float, float]]:
+    """The intervals of measured depth of ``cells`` equal cells of a string of ``length``."""
+    dx = length / cells
+    return [(i * dx, (i + 1) * dx) for i in range(cells)]
+
+
+def field_string(
+    geometry: StringGeometry,
+    cells: int,
+    *,
+    parameters: Mapping[str, float] | None = None,
+    name: str | None = None,
+) -> PortGraph:
+    """A top drive turning a string of ``cells`` cells on the wall, bit off bottom.
+
+    Every cell (``cell1`` at the top ... ``cellN``) is a :func:`contact_cell` lumped at the
+    middle of its length ``dx = L/cells``, with what the geometry gives over that length,
+    integrated exactly: inertia ``integral rho J dx``, viscous damping ``kt`` times it, static
+    wall friction ``mu integral Fc/mu dx``; so the cells' static torques add up to the
+    break-off torque ``integral Fc dx`` whatever ``cells``. A cell of a vertical stretch has no
+    wall friction and is an :func:`inertia` (one mode, ``run``). Torsional springs (``pipe0``
+    from the top drive to the first cell's middle, ``pipe1`` ... between middles) have the
+    stiffness of the length they span (``1/integral dx/(J G)``). The top drive (``top``,
+    inertia ``I_TD``) is turned by a PI speed loop (``speed_control``) commanded ``rpm``; the
+    last cell's lower end is free.
+
+    Parameters
+    ----------
+    geometry : StringGeometry
+        The sections and the well (:func:`synthetic_geometry` for the paper's case).
+    cells : int
+        At least 1.
+    parameters : mapping, optional
+        Overrides of :data:`FIELD_DEFAULTS`.
+    name : str, optional
+
+    Returns
+    -------
+    PortGraph
+    """
+    if isinstance(cells, bool) or not isinstance(cells, int) or cells < 1:
+        raise ModelError(f"a field string needs a whole number of cells, at least 1; got {cells!r}")
+    values = dict(FIELD_DEFAULTS)
+    for key, value in (parameters or {}).items():
+        if key not in values:
+            raise ModelError(f"unknown field-string parameter {key!r}; known: {', '.join(values)}")
+        values[key] = value
+    graph = PortGraph(values, name=name or f"field-string-{cells}")
+    graph.add("top", rotary_table(), Jr="I_TD", cr=0.0, Tcr=0.0)
+    graph.add("speed_control", pi_speed(), w_cmd="rpm*pi/30", kp="kp", ki="ki", T_sp="T_sp")
+    graph.connect("speed_control.torque", "top.drive")
+    graph.connect("top.speed", "speed_control.speed")
+    intervals = cell_intervals(geometry.length, cells)
+    above, above_at = "top", 0.0
+    for i, (lo, hi) in enumerate(intervals, start=1):
+        cell, middle = f"cell{i}", (lo + hi) / 2
+        J, friction = geometry.inertia(lo, hi), geometry.friction(lo, hi)
+        if friction > 0.0:
+            graph.add(
+                cell,
+                contact_cell(),
+                J=J,
+                c=f"kt*{J!r}",
+                Fs=f"mu*{friction!r}",
+                f_rat="f_rat",
+                w_c="w_c",
+            )
+        else:  # a vertical stretch does not touch the wall: no friction, no modes
+            graph.add(cell, inertia(), J=J, c=f"kt*{J!r}", Tc=0.0)
+        spring = f"pipe{i - 1}"
+        graph.add(spring, pipe(), k=1.0 / geometry.compliance(above_at, middle), c=0.0)
+        graph.connect(f"{above}.angle", f"{spring}.angle_top")
+        graph.connect(f"{above}.speed", f"{spring}.speed_top")
+        graph.connect(f"{cell}.angle", f"{spring}.angle_bottom")
+        graph.connect(f"{cell}.speed", f"{spring}.speed_bottom")
+        graph.connect(f"{spring}.torque", f"{above}.load")
+        graph.connect(f"{spring}.torque", f"{cell}.drive")
+        above, above_at = cell, middle
+    return graph
