@@ -18,13 +18,11 @@ def contact_cell() -> Subsystem:
     """A lumped cell of a string in contact with the wall (Aarsnes & Shor 2018).
 
     ``J*omega' = Te - Tf`` with the applied torque ``Te = drive - load - c*omega`` and the
-    wall friction ``Tf`` of modes ``stick``, ``transition``, ``slip``
-    (:func:`hybridrill.modes.friction.karnopp`): static torque ``Fs``, kinetic torque
-    ``f_rat*Fs*sign(omega)``, velocity band ``w_c``. As in the paper's inclusion, entering the
-    band does not reset ``omega``: in ``stick`` the wall holds the cell at the speed it came in
-    with (``omega' = 0``) while ``|Te| <= Fs``; in ``transition`` it brakes it with ``Fs``.
-    ``Fs`` must be positive: without static friction there is no stick mode to speak of (a
-    cell off the wall is an :func:`~hybridrill.components.inertia`).
+    Karnopp wall friction ``Tf`` of modes ``stick``, ``transition``, ``slip``
+    (:func:`hybridrill.modes.friction.karnopp`, as the 2004 bit's): static torque ``Fs``,
+    kinetic torque ``f_rat*Fs*sign(omega)``, velocity band ``w_c``; entering the band resets
+    ``omega`` to 0. (The paper's own scheme resolves the band differently: the static torque
+    brakes a cell in the band towards rest instead of stopping it at once.)
 
     Notes
     -----
@@ -38,7 +36,7 @@ def contact_cell() -> Subsystem:
     phi, omega, drive, load = sp.symbols("phi omega drive load")
     J, c, Fs, f_rat, w_c = sp.symbols("J c Fs f_rat w_c")
     applied = drive - load - c * omega
-    family = karnopp(omega, applied, Fs, f_rat * Fs * sp.sign(omega), w_c, reset=False)
+    family = karnopp(omega, applied, Fs, f_rat * Fs * sp.sign(omega), w_c)
     modes = [
         Mode(
             name,

@@ -486,13 +486,19 @@ def invariants(run, when, exempt=-1):
     return 0
 
 
+LEFT = 2
+"""``entered`` of an instance that the leaving rule took out of its mode at this instant."""
+
+
 @jit
 def leaving(run, candidates):
     """The edges whose guards are on their surface and move at once to their firing side out
     of their instance's invariant (the state is on the boundary of its mode and leaving it),
     appended to ``candidates`` from row 0: their number. The test looks a moment ``h`` ahead
     along the flow, ``h`` such that the guard moves by ``10*delta`` (by its second derivative
-    when the first vanishes, the state then extrapolated to second order too)."""
+    when the first vanishes, the state then extrapolated to second order too). An instance
+    that left its mode so at this instant is not tested again (on the boundary of two modes at
+    the rounding level, each mode's rule would send it back to the other)."""
     mo = run.model
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     F, x, s, m, skip = fields(run, "F x s m skip")
@@ -501,13 +507,14 @@ def leaving(run, candidates):
     value, size, cond = fields(mo, "raw size cond")
     rate, rate2 = fields(mo, "rate rate2")
     ahead = field(run, "xr")
+    entered = field(run, "entered")
     n = 0
     rated = False
     seconds = False
     for i in range(inst.shape[0]):
         d, mode, ro = inst[i, I_DEF], m[i], inst[i, I_RO]
-        if not dmode[d, mode, M_INVARIANT]:
-            continue
+        if not dmode[d, mode, M_INVARIANT] or entered[i] == LEFT:
+            continue  # (an instance that left its mode so at this instant: the segment decides)
         for j in range(dmode[d, mode, M_EDGES]):
             direction = dedge[d, mode, j, E_DIRECTION]
             delta = tolerance(tol, size[ro + j])
@@ -595,8 +602,10 @@ def entry(run):
                 if fired:
                     candidates[n, 0], candidates[n, 1] = i, j
                     n += 1
+        left = False
         if n == 0:
             n = leaving(run, candidates)
+            left = n > 0
         size_group = _winner(run, candidates, n, group) if n else 0
         if size_group == 0:
             pending[:] = 0  # they belonged to this instant: a later one crosses anew
@@ -608,6 +617,9 @@ def entry(run):
         code = take(run, group, size_group)
         if code:
             return code
+        if left:  # on the boundary of two modes: not sent back by the other's leaving rule
+            for q in range(size_group):
+                entered[group[q, 0]] = LEFT
         code = limited(run, t, False, WK_EDGE, group[0, 0], 0, group[0, 1])
         if code:
             return code

@@ -136,8 +136,6 @@ def karnopp(
     static: sp.Expr,
     slip: sp.Expr,
     band: sp.Expr,
-    *,
-    reset: bool = True,
 ) -> ModeFamily:
     """The Karnopp friction modes of a body with velocity state ``speed``.
 
@@ -153,10 +151,6 @@ def karnopp(
         The friction torque in slip (from a :class:`SlipLaw`).
     band : sympy.Expr
         The velocity band ``Dv``.
-    reset : bool
-        Whether entering the band resets the speed to 0 (Karnopp's model, the 2004 bit: a
-        band of 1e-6 rad/s) or keeps it (the inclusion of Aarsnes & Shor 2018, whose band of
-        1 rad/s holds a cell at the speed it came in with while the static torque holds it).
 
     Returns
     -------
@@ -166,7 +160,7 @@ def karnopp(
     """
     moving = sp.Abs(speed) - band
     excess = sp.Abs(applied) - static
-    at_rest = {speed.name: sp.Integer(0)} if reset else {}
+    at_rest = {speed.name: sp.Integer(0)}
     return ModeFamily(
         values={"stick": applied, "transition": static * sp.sign(applied), "slip": slip},
         invariants={
