@@ -3,7 +3,8 @@
 ::
 
     hybridrill run MODEL.toml [--set NAME=VALUE]... [--t-end T] [--rtol R] [--atol A]
-                              [--method M] [--backend scipy|compiled] [--json]
+                              [--method M] [--backend scipy|compiled]
+                              [--solver events|stepping] [--step DT] [--json]
                               [--csv FILE --dt DT] [--window T0:T1]
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
@@ -40,7 +41,7 @@ from .errors import ModelError, SimulationStopped
 from .io.exports import FORMATS, export
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
-from .options import BACKENDS, METHODS
+from .options import BACKENDS, METHODS, SOLVERS
 from .trace import mode_text
 
 __all__ = ["main", "build_parser"]
@@ -125,6 +126,15 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--atol", type=_positive, help="absolute tolerance")
     run.add_argument("--method", choices=METHODS, help="integration method")
     _with_backend(run)
+    run.add_argument(
+        "--solver",
+        choices=SOLVERS,
+        help="events (default): every event located; stepping: fixed steps of --step, events "
+        "captured at the step ends (many switching components: a field string)",
+    )
+    run.add_argument(
+        "--step", type=_positive, metavar="DT", help="the step of --solver stepping (s)"
+    )
     run.add_argument("--json", action="store_true", help="print the result as JSON")
     run.add_argument(
         "--no-trajectory",
@@ -242,7 +252,10 @@ def _run(args) -> int:
     if args.no_trajectory and args.csv:
         raise ModelError("--csv needs the trajectory; it cannot go with --no-trajectory")
     recorder = None
-    if args.no_trajectory and "bit" in model.automaton.components:
+    stepping = args.solver == "stepping" or (
+        args.solver is None and model.settings.get("solver") == "stepping"
+    )
+    if args.no_trajectory and "bit" in model.automaton.components and not stepping:
         recorder = Recorder(model, parameters, args.t_end, args.window)
     code = EXIT_OK
     try:
@@ -253,6 +266,8 @@ def _run(args) -> int:
             atol=args.atol,
             method=args.method,
             backend=args.backend,
+            solver=args.solver,
+            dt=args.step,
             dense=False if args.no_trajectory else None,
             observe=recorder,
         )

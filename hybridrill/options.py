@@ -20,6 +20,8 @@ the event rules are the same compiled code for both."""
 
 COMPILED_METHODS = ("RK45", "DOP853")
 """The methods of the compiled backend."""
+SOLVERS = ("events", "stepping")
+"""The solvers: the event-driven loop, or the time-stepping one (``SimulationOptions.solver``)."""
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,16 @@ class SimulationOptions:
         (:mod:`hybridrill.engine.rules`). Default: the environment variable
         ``HYBRIDRILL_BACKEND`` if set, else ``"compiled"`` for RK45 and DOP853 and
         ``"scipy"`` for the other methods.
+    solver : {"events", "stepping"}
+        ``"events"`` (the default): the event-driven loop, every event located in time.
+        ``"stepping"``: the time-stepping solver (:mod:`hybridrill.engine.stepping`): fixed
+        steps of size ``dt`` of the classical Runge-Kutta method, each edge taken at the end
+        of the step in which its guard crossed, by the same rules; for models with many
+        switching components (a field string of a thousand cells). It runs compiled whatever
+        ``backend`` says, ignores ``method``, ``rtol``, ``atol`` and ``max_step``, keeps no
+        dense output and checks invariants only at entries.
+    dt : float
+        The step of the time-stepping solver (s); required with ``solver="stepping"``.
     """
 
     rtol: float = 1e-8
@@ -74,6 +86,8 @@ class SimulationOptions:
     dense: bool = True
     check_invariants: bool = True
     backend: str = field(default_factory=lambda: os.environ.get("HYBRIDRILL_BACKEND", ""))
+    solver: str = "events"
+    dt: float = 0.0
     _chosen: bool = field(default=True, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -106,6 +120,22 @@ class SimulationOptions:
                 f"the compiled backend integrates with {' or '.join(COMPILED_METHODS)}, "
                 f"not {self.method!r}",
                 ("method",),
+            )
+        if self.solver not in SOLVERS:
+            raise ModelError(
+                f"unknown solver {self.solver!r}; expected one of: {', '.join(SOLVERS)}",
+                ("solver",),
+            )
+        if isinstance(self.dt, bool) or not isinstance(self.dt, (int, float)):
+            raise ModelError(f"expected a number, got {self.dt!r}", ("dt",))
+        if not (math.isfinite(self.dt) and self.dt >= 0):
+            raise ModelError(f"expected a finite step, 0 or more; got {self.dt!r}", ("dt",))
+        if self.solver == "stepping" and not self.dt > 0:
+            raise ModelError(
+                "the time-stepping solver needs its step: dt > 0 (--step on the command line; "
+                "for a string of cells about sqrt(J/k) of its stiffest cell: "
+                "hybridrill.components.field.stable_step)",
+                ("dt",),
             )
         for name in ("dense", "check_invariants"):
             if not isinstance(getattr(self, name), bool):

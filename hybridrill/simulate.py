@@ -35,6 +35,7 @@ from .engine import dense, ready
 from .engine import state as S
 from .engine.layout import Layout, layout_of
 from .engine.loop import advance, flow_at, step_events
+from .engine.stepping import advance_stepping
 from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
 from .options import COMPILED_METHODS, METHODS, SimulationOptions, with_settings
 from .result import Counters, Interpolants, Piece, Result, Trajectory
@@ -42,6 +43,9 @@ from .trace import ModeTrace, StateHistory, mode_text
 
 __all__ = ["SimulationOptions", "simulate", "simulate_many", "METHODS"]
 
+STEPPING_BYTES = 1 << 28
+"""The most memory the step points of a time-stepping run take (256 MiB): beyond it, only
+every k-th step is recorded."""
 _SOLVERS = {"RK23": RK23, "RK45": RK45, "DOP853": DOP853, "Radau": Radau, "BDF": BDF}
 _SOLVERS["LSODA"] = LSODA
 
@@ -369,10 +373,15 @@ class _Run:
         self.x0 = np.array([states[s] for s in automaton.states])
         mode = automaton.initial_mode if initial_mode is None else initial_mode
         self.m0 = self.layout.mode_vector(mode)
-        self.native = options.backend == "compiled"
+        self.stepping = options.solver == "stepping"
+        self.native = options.backend == "compiled" or self.stepping
         self.rows = dense.ROWS[options.method]
-        code = COMPILED_METHODS.index(options.method) if self.native else 0
-        sf, si = S.settings(options, t_end, code, self.native, self.layout)
+        code = COMPILED_METHODS.index(options.method) if options.backend == "compiled" else 0
+        stride = 1
+        if self.stepping:  # every step recorded, unless that would pass the record budget
+            steps = math.ceil((t_end - t_start) / options.dt)
+            stride = max(1, math.ceil(steps * 8 * (len(automaton.states) + 1) / STEPPING_BYTES))
+        sf, si = S.settings(options, t_end, code, self.native, self.layout, stride)
         self.model, self.M = S.model(self.layout, self.p)
         self.run, self.A = S.run(self.layout, self.model, options, self.rows, sf, si)
         self.A["x"][:] = self.x0
@@ -392,19 +401,20 @@ class _Run:
         SimulationStopped
             With the partial result, if the run stops early.
         """
-        self.recorder = _Recorder(
-            len(self.x0), self.rows, self.options.dense, self.observe, self._mode_at
-        )
-        record_intervals = self.options.dense or self.observe is not None
+        keep = self.options.dense and not self.stepping  # time-stepping: no dense output
+        self.recorder = _Recorder(len(self.x0), self.rows, keep, self.observe, self._mode_at)
+        record_intervals = keep or self.observe is not None
         self.A["si"][S.SI_DENSE] = int(record_intervals)
         self.calls = 0
+        loop = advance_stepping if self.stepping else advance
+        kind = "stepping" if self.stepping else self.options.backend
         while True:
             if not self.calls:
-                with ready(self.native) as seconds:
-                    code = advance(self.run)
+                with ready(kind) as seconds:
+                    code = loop(self.run)
                 self.compile_s += seconds[0]
             else:
-                code = advance(self.run)
+                code = loop(self.run)
             self.calls += 1
             self.recorder.flush(self.A, self.native, code in (S.FINISHED, S.STOPPED))
             if code == S.NEED_SEGMENT:
@@ -616,9 +626,14 @@ def _diagnose(run: _Run) -> tuple[type[SimulationStopped], str]:
             cause = f"the flow is not finite (NaN or infinite) from t = {bad:.12g} on"
         else:
             cause = run.message or "Required step size is less than spacing between numbers."
+        integrator = (
+            f"the time-stepping solver (RK4, dt = {opts.dt:g})"
+            if opts.solver == "stepping"
+            else f"the integrator ({opts.method})"
+        )
         return SolverError, (
-            f"the integrator ({opts.method}) failed in mode {where!r} at t = {t:.12g}: "
-            f"{cause}; the run is kept up to there"
+            f"{integrator} failed in mode {where!r} at t = {t:.12g}: {cause}; the run is kept "
+            "up to there"
         )
     if reason == S.STOP_NOT_FINITE:
         mode = int(A["m"][i])

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numpy as np
+
 from ..errors import ModelError
 from ..graph import PortGraph
 from .contact import contact_cell
@@ -14,7 +16,14 @@ from .inertia import inertia, rotary_table
 from .pid import pi_speed
 from .well import Section, StringGeometry, WellProfile
 
-__all__ = ["field_string", "FIELD_DEFAULTS", "synthetic_geometry", "cell_intervals"]
+__all__ = [
+    "field_string",
+    "FIELD_DEFAULTS",
+    "synthetic_geometry",
+    "cell_intervals",
+    "lumped",
+    "stable_step",
+]
 
 FIELD_DEFAULTS: Mapping[str, float] = {
     "rpm": 60.0,
@@ -60,6 +69,30 @@ def cell_intervals(length: float, cells: int) -> list[tuple[float, float]]:
     """The intervals of measured depth of ``cells`` equal cells of a string of ``length``."""
     dx = length / cells
     return [(i * dx, (i + 1) * dx) for i in range(cells)]
+
+
+def lumped(geometry: StringGeometry, cells: int) -> dict[str, np.ndarray]:
+    """What :func:`field_string` lumps into each cell, exactly integrated: ``J`` (inertia,
+    kg m^2), ``F`` (static friction per unit ``mu``, N m) of each cell, and ``k`` (N m/rad) of
+    each spring, the first from the top drive to the first cell's middle."""
+    intervals = cell_intervals(geometry.length, cells)
+    middles = [0.0, *((lo + hi) / 2 for lo, hi in intervals)]
+    return {
+        "J": np.array([geometry.inertia(lo, hi) for lo, hi in intervals]),
+        "F": np.array([geometry.friction(lo, hi) for lo, hi in intervals]),
+        "k": np.array([1.0 / geometry.compliance(a, b) for a, b in zip(middles, middles[1:])]),
+    }
+
+
+def stable_step(geometry: StringGeometry, cells: int) -> float:
+    """A step (s) for the time-stepping solver on :func:`field_string` (``geometry``,
+    ``cells``): 2.5 over a bound of the chain's highest angular frequency, ``max_i sqrt(2 (k_i +
+    k_(i+1))/J_i)`` (Gershgorin), where the classical Runge-Kutta method is stable up to 2.83.
+    """
+    parts = lumped(geometry, cells)
+    k = np.append(parts["k"], 0.0)  # the last cell's lower end is free
+    omega = np.sqrt(2.0 * (k[:-1] + k[1:]) / parts["J"]).max()
+    return float(2.5 / omega)
 
 
 def field_string(
@@ -108,11 +141,10 @@ def field_string(
     graph.add("speed_control", pi_speed(), w_cmd="rpm*pi/30", kp="kp", ki="ki", T_sp="T_sp")
     graph.connect("speed_control.torque", "top.drive")
     graph.connect("top.speed", "speed_control.speed")
-    intervals = cell_intervals(geometry.length, cells)
-    above, above_at = "top", 0.0
-    for i, (lo, hi) in enumerate(intervals, start=1):
-        cell, middle = f"cell{i}", (lo + hi) / 2
-        J, friction = geometry.inertia(lo, hi), geometry.friction(lo, hi)
+    parts = lumped(geometry, cells)
+    above = "top"
+    for i in range(1, cells + 1):
+        cell, J, friction = f"cell{i}", float(parts["J"][i - 1]), float(parts["F"][i - 1])
         if friction > 0.0:
             graph.add(
                 cell,
@@ -126,12 +158,12 @@ def field_string(
         else:  # a vertical stretch does not touch the wall: no friction, no modes
             graph.add(cell, inertia(), J=J, c=f"kt*{J!r}", Tc=0.0)
         spring = f"pipe{i - 1}"
-        graph.add(spring, pipe(), k=1.0 / geometry.compliance(above_at, middle), c=0.0)
+        graph.add(spring, pipe(), k=float(parts["k"][i - 1]), c=0.0)
         graph.connect(f"{above}.angle", f"{spring}.angle_top")
         graph.connect(f"{above}.speed", f"{spring}.speed_top")
         graph.connect(f"{cell}.angle", f"{spring}.angle_bottom")
         graph.connect(f"{cell}.speed", f"{spring}.speed_bottom")
         graph.connect(f"{spring}.torque", f"{above}.load")
         graph.connect(f"{spring}.torque", f"{cell}.drive")
-        above, above_at = cell, middle
+        above = cell
     return graph

@@ -89,9 +89,9 @@ WK_EDGE, WK_RESTART = 0, 1
 # transitions
 TR_INST, TR_SOURCE, TR_EDGE, TR_TARGET, TR_EVENT, TR_OFFSET = range(6)
 # settings
-SF_TEND, SF_RTOL, SF_ATOL, SF_MAXSTEP, SF_TOL, SF_RATE = range(6)
+SF_TEND, SF_RTOL, SF_ATOL, SF_MAXSTEP, SF_TOL, SF_RATE, SF_DT = range(7)
 (SI_METHOD, SI_CASCADE, SI_INVARIANTS, SI_MAXEVENTS, SI_WINDOW, SI_DENSE, SI_NATIVE) = range(7)
-SI_CHUNK, SI_GROUP, SI_LOCAL = 7, 8, 9
+SI_CHUNK, SI_GROUP, SI_LOCAL, SI_STRIDE = 7, 8, 9, 10
 
 CHUNK = 10_000
 """After this many steps, or when its records are full (:data:`POINTS` step points, fewer for
@@ -202,9 +202,10 @@ def model(layout, p: np.ndarray) -> tuple[Model, dict[str, np.ndarray]]:
     return new_model(*arrays), dict(zip(MODEL_FIELDS, arrays))
 
 
-def settings(options, t_end: float, method_code: int, native: bool, layout):
+def settings(options, t_end: float, method_code: int, native: bool, layout, stride: int = 1):
     """The settings vectors ``sf`` and ``si`` of a run of ``layout`` with ``options``
-    (:class:`~hybridrill.options.SimulationOptions`)."""
+    (:class:`~hybridrill.options.SimulationOptions`); ``stride``: the time-stepping solver
+    records every ``stride``-th step."""
     sf = np.array(
         [
             t_end,
@@ -213,6 +214,7 @@ def settings(options, t_end: float, method_code: int, native: bool, layout):
             options.max_step,
             options.guard_tol,
             options.max_event_rate,
+            options.dt,
         ],
         dtype=float,
     )
@@ -228,6 +230,7 @@ def settings(options, t_end: float, method_code: int, native: bool, layout):
             CHUNK,
             group_size(layout),
             max(int(layout.inst[:, 2].max(initial=0)), 1),
+            stride,
         ],
         dtype=np.int64,
     )
@@ -251,6 +254,8 @@ def run(layout, model_: Model, options, rows: int, sf, si) -> tuple[Run, dict[st
     per_point = 8 * (2 + n_x * (2 + rows))
     points = int(max(64, min(POINTS, RECORD_BYTES // per_point)))
     transitions = max(256, 2 * (options.max_cascade + 2) * group_size(layout))
+    if options.solver == "stepping":  # many instances switch at a step's end
+        transitions = max(transitions, 8192)
     local = max(int(layout.inst[:, 2].max(initial=0)), 1)
     arrays = [
         np.zeros(n_x),
