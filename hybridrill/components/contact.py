@@ -7,7 +7,7 @@ import functools
 import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
-from ..modes.friction import karnopp
+from ..modes.friction import banded_coulomb
 from ..ports import Subsystem, inputs, outputs
 
 __all__ = ["contact_cell"]
@@ -18,11 +18,13 @@ def contact_cell() -> Subsystem:
     """A lumped cell of a string in contact with the wall (Aarsnes & Shor 2018).
 
     ``J*omega' = Te - Tf`` with the applied torque ``Te = drive - load - c*omega`` and the
-    Karnopp wall friction ``Tf`` of modes ``stick``, ``transition``, ``slip``
-    (:func:`hybridrill.modes.friction.karnopp`, as the 2004 bit's): static torque ``Fs``,
-    kinetic torque ``f_rat*Fs*sign(omega)``, velocity band ``w_c``; entering the band resets
-    ``omega`` to 0. (The paper's own scheme resolves the band differently: the static torque
-    brakes a cell in the band towards rest instead of stopping it at once.)
+    wall friction ``Tf`` of the paper's inclusion, as modes ``stick``, ``transition``, ``slip``
+    (:func:`hybridrill.modes.friction.banded_coulomb`): inside the velocity band ``w_c`` the
+    static torque ``Fs`` against the motion, or what holds the cell at rest; outside it the
+    kinetic torque ``f_rat*Fs*sign(omega)``. Nothing is reset: a cell entering the band keeps
+    its speed and sticks only when its speed comes through zero with ``|Te| <= Fs``. (The
+    2004 bit's Karnopp model instead stops a body entering its band at once; with a band of
+    1 rad/s that stops cells the paper's scheme only brakes.)
 
     Notes
     -----
@@ -36,7 +38,7 @@ def contact_cell() -> Subsystem:
     phi, omega, drive, load = sp.symbols("phi omega drive load")
     J, c, Fs, f_rat, w_c = sp.symbols("J c Fs f_rat w_c")
     applied = drive - load - c * omega
-    family = karnopp(omega, applied, Fs, f_rat * Fs * sp.sign(omega), w_c)
+    family = banded_coulomb(omega, applied, Fs, f_rat * Fs * sp.sign(omega), w_c)
     modes = [
         Mode(
             name,

@@ -246,10 +246,16 @@ def _capture(run, before, candidates, group, start, room):
     flipped = False  # then the branches of the new state, for the next step
     old = field(run, "g1")  # (scratch: the event-driven loop's)
     for i in range(inst.shape[0]):
-        d, mode, ro = inst[i, I_DEF], m[i], inst[i, I_RO]
-        if not dmode[d, mode, M_SURFACES]:
+        d, mode, ro, so = inst[i, I_DEF], m[i], inst[i, I_RO], inst[i, I_SO]
+        ns, ne = dmode[d, mode, M_SURFACES], dmode[d, mode, M_EDGES]
+        differs = False  # (most steps flip no branch: no kernel call then)
+        for k in range(ns):
+            v = value[ro + ne + k]
+            if (v > 0.0 and s[so + k] != 1.0) or (v < 0.0 and s[so + k] != -1.0):
+                differs = True
+                break
+        if not differs:
             continue
-        ne = dmode[d, mode, M_EDGES]
         for j in range(ne):
             old[ro + j] = value[ro + j]
         if not _branches(run, i):

@@ -29,7 +29,15 @@ from ..automaton import Edge
 from ..errors import ModelError
 from .family import ModeFamily
 
-__all__ = ["SlipLaw", "Stribeck", "ConstantCoefficient", "SLIP_LAWS", "slip_law", "karnopp"]
+__all__ = [
+    "SlipLaw",
+    "Stribeck",
+    "ConstantCoefficient",
+    "SLIP_LAWS",
+    "slip_law",
+    "karnopp",
+    "banded_coulomb",
+]
 
 
 @dataclass(frozen=True)
@@ -188,6 +196,68 @@ def karnopp(
                 reset=at_rest,
                 condition=sp.Abs(applied) > static,
             ),
+        ),
+        initial="stick",
+    )
+
+
+def banded_coulomb(
+    speed: sp.Symbol,
+    applied: sp.Expr,
+    static: sp.Expr,
+    kinetic: sp.Expr,
+    band: sp.Expr,
+) -> ModeFamily:
+    """Coulomb friction with its static level in a velocity band: the inclusion of Aarsnes &
+    Shor (2018), as modes.
+
+    Inside the band ``|speed| < band`` the friction is the static torque against the motion
+    (``transition``: it brakes a moving body towards rest, or resists one that breaks away),
+    or, at rest, whatever holds the body (``stick``, while ``|applied| <= static``); outside it
+    the kinetic torque (``slip``). Unlike :func:`karnopp` nothing is reset: a body entering the
+    band keeps its speed, and sticks only when its speed comes through zero with the applied
+    torque within the static one (a body with more reverses).
+
+    Parameters
+    ----------
+    speed : sympy.Symbol
+        The body's velocity state.
+    applied : sympy.Expr
+        The torque applied to the body, net of its viscous term.
+    static : sympy.Expr
+        The static torque.
+    kinetic : sympy.Expr
+        The friction torque outside the band (e.g. ``f_rat*static*sign(speed)``).
+    band : sympy.Expr
+        The velocity band ``w_c``.
+
+    Returns
+    -------
+    ModeFamily
+        Modes ``stick``, ``transition``, ``slip``, with the friction torque as the value;
+        initial mode ``stick``.
+    """
+    moving = sp.Abs(speed) - band
+    excess = sp.Abs(applied) - static
+    return ModeFamily(
+        values={"stick": applied, "transition": static * sp.sign(speed), "slip": kinetic},
+        invariants={
+            "stick": sp.Abs(applied) <= static,
+            "transition": sp.Abs(speed) < band,
+            "slip": sp.Abs(speed) >= band,
+        },
+        edges=(
+            Edge("stick", "transition", excess, "rising"),
+            Edge("transition", "slip", moving, "rising"),
+            Edge(
+                "transition",
+                "stick",
+                speed,
+                "either",
+                reset={speed.name: sp.Integer(0)},
+                condition=sp.Abs(applied) <= static,
+            ),
+            Edge("slip", "transition", moving, "falling"),
         ),
         initial="stick",
     )

@@ -1,0 +1,111 @@
+"""Benchmark: the field-scale string of Aarsnes & Shor (2018), 1,000 cells, 60 s from rest.
+
+The synthetic case (``hybridrill.components.field_string(synthetic_geometry(2500), cells)``) at
+10, 20 and 60 rpm, on the time-stepping solver (``solver="stepping"``, the step
+``stable_step(geometry, cells)``), against the paper's own scheme written in numba
+(``benchmarks/handwritten_upwind.py``: first-order upwind on the Riemann invariants, the
+inclusion resolved per cell and step), in one process. For each: wall time (after a first run
+that compiles), the events, and the motor torque's maximum and its range over the second half.
+The event-driven loop is timed on a shorter run of fewer cells (``--events-cells``,
+``--events-t-end``): on the full case it takes an event per mode change of every cell.
+
+    python benchmarks/bench_field.py [--cells 1000] [--t-end 60] [--rpm 10 20 60]
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import platform
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import handwritten_upwind  # noqa: E402
+
+from hybridrill import SimulationStopped, simulate  # noqa: E402
+from hybridrill.components import field_string, synthetic_geometry  # noqa: E402
+from hybridrill.components.field import stable_step  # noqa: E402
+
+
+def motor_torque(model, result) -> np.ndarray:
+    """``kp*(w_sp - w_TD) + ki*z`` from the states (the defaults' gains)."""
+    names = list(model.states)
+    y = result.trajectory.y
+    w_sp = y[names.index("speed_control.w_sp")]
+    return 38e3 * (w_sp - y[names.index("top.omega")]) + 100e3 * y[names.index("speed_control.z")]
+
+
+def summary(t: np.ndarray, tau: np.ndarray, t_end: float) -> str:
+    late = t >= t_end / 2
+    return f"{tau.max():8.0f} {tau[late].min():8.0f} {tau[late].max():8.0f}"
+
+
+def run_hybridrill(cells: int, rpm: float, t_end: float, **settings):
+    geometry = synthetic_geometry(2500.0)
+    model = field_string(geometry, cells, parameters={"rpm": rpm}).compose()
+    start = time.perf_counter()
+    try:
+        result = simulate(model, t_end, dense=False, max_events=10**8, **settings)
+        status = "completed"
+    except SimulationStopped as stop:
+        result, status = stop.result, f"{stop.result.status}: {stop.message[:60]}"
+    wall = time.perf_counter() - start
+    return wall, result, motor_torque(model, result), status
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cells", type=int, default=1000)
+    parser.add_argument("--t-end", type=float, default=60.0)
+    parser.add_argument("--rpm", type=float, nargs="+", default=[10.0, 20.0, 60.0])
+    parser.add_argument("--events-cells", type=int, default=100)
+    parser.add_argument("--events-t-end", type=float, default=10.0)
+    args = parser.parse_args()
+    geometry = synthetic_geometry(2500.0)
+    dt = stable_step(geometry, args.cells)
+    print(
+        f"machine: {platform.machine()}, Python {platform.python_version()}; the synthetic "
+        f"case, {args.cells} cells, {args.t_end:g} s from rest; time-stepping step {dt:.3e} s"
+    )
+    print("compiling (once; cached) ...", file=sys.stderr, flush=True)
+    run_hybridrill(args.cells, args.rpm[0], 0.05, solver="stepping", dt=dt)
+    handwritten_upwind.run(cells=args.cells, t_end=0.05)
+    print(
+        f"{'':28s} {'rpm':>4s} {'wall [s]':>9s} {'/ upwind':>9s} {'events':>9s} "
+        f"{'tau max':>8s} {'late min':>8s} {'late max':>8s}  status"
+    )
+    for rpm in args.rpm:
+        start = time.perf_counter()
+        out = handwritten_upwind.run(cells=args.cells, rpm=rpm, t_end=args.t_end)
+        upwind = time.perf_counter() - start
+        print(
+            f"{'upwind scheme (numba)':28s} {rpm:4.0f} {upwind:9.2f} {1.0:9.1f} {'-':>9s} "
+            f"{summary(out[:, 0], out[:, 1], args.t_end)}  completed"
+        )
+        wall, result, tau, status = run_hybridrill(
+            args.cells, rpm, args.t_end, solver="stepping", dt=dt
+        )
+        print(
+            f"{'hybridrill, time stepping':28s} {rpm:4.0f} {wall:9.2f} {wall / upwind:9.1f} "
+            f"{result.counters.n_events:9d} {summary(result.trajectory.t, tau, args.t_end)}  "
+            f"{status}"
+        )
+    cells, t_end = args.events_cells, args.events_t_end
+    print(f"\nthe event-driven loop against time stepping, {cells} cells, {t_end:g} s, 60 rpm:")
+    for label, settings in (
+        ("hybridrill, events", {}),
+        ("hybridrill, time stepping", {"solver": "stepping", "dt": stable_step(geometry, cells)}),
+    ):
+        run_hybridrill(cells, 60.0, 0.05, **settings)  # compiles the model's evaluator
+        wall, result, tau, status = run_hybridrill(cells, 60.0, t_end, **settings)
+        print(
+            f"{label:28s} {60:4d} {wall:9.2f} {'':9s} {result.counters.n_events:9d} "
+            f"{summary(result.trajectory.t, tau, t_end)}  {status}"
+        )
+
+
+if __name__ == "__main__":
+    main()
