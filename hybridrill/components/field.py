@@ -14,6 +14,7 @@ from .contact import contact_cell
 from .coupling import pipe
 from .inertia import inertia, rotary_table
 from .pid import pi_speed
+from .string import model_parameters
 from .well import Section, StringGeometry, WellProfile
 
 __all__ = [
@@ -131,11 +132,7 @@ def field_string(
     """
     if isinstance(cells, bool) or not isinstance(cells, int) or cells < 1:
         raise ModelError(f"a field string needs a whole number of cells, at least 1; got {cells!r}")
-    values = dict(FIELD_DEFAULTS)
-    for key, value in (parameters or {}).items():
-        if key not in values:
-            raise ModelError(f"unknown field-string parameter {key!r}; known: {', '.join(values)}")
-        values[key] = value
+    values = model_parameters(FIELD_DEFAULTS, parameters, "field-string")
     graph = PortGraph(values, name=name or f"field-string-{cells}")
     graph.add("top", rotary_table(), Jr="I_TD", cr=0.0, Tcr=0.0)
     graph.add("speed_control", pi_speed(), w_cmd="rpm*pi/30", kp="kp", ki="ki", T_sp="T_sp")

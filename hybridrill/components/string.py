@@ -12,7 +12,7 @@ from .inertia import inertia, rotary_table
 from .pid import pid
 from .wob import constant_wob, harmonic_wob, wob_feedback
 
-__all__ = ["drillstring", "DEFAULTS"]
+__all__ = ["drillstring", "DEFAULTS", "model_parameters"]
 
 DEFAULTS: Mapping[str, float] = {
     "Omega": 16.0,
@@ -26,6 +26,19 @@ DEFAULTS: Mapping[str, float] = {
 }
 """Model-level parameters of :func:`drillstring`: the paper's Section II-B values, and ``Jp``,
 the total inertia of the intermediate nodes of a string of more than two inertias."""
+
+
+def model_parameters(
+    defaults: Mapping[str, float], parameters: Mapping[str, float] | None, what: str
+) -> dict[str, float]:
+    """A builder's model-level parameters: ``defaults`` overridden by ``parameters``; an
+    unknown name is a :class:`~hybridrill.errors.ModelError` naming the builder (``what``)."""
+    values = dict(defaults)
+    for key, value in (parameters or {}).items():
+        if key not in values:
+            raise ModelError(f"unknown {what} parameter {key!r}; known: {', '.join(values)}")
+        values[key] = value
+    return values
 
 
 def drillstring(
@@ -68,13 +81,10 @@ def drillstring(
         raise ModelError(f"a drillstring needs at least 2 inertias, got {n!r}")
     if wob not in ("constant", "harmonic"):
         raise ModelError(f"unknown weight-on-bit source {wob!r}; expected constant or harmonic")
-    values = dict(DEFAULTS)
+    defaults = dict(DEFAULTS)
     if wob == "harmonic":
-        values["Wob0"] = 10.0  # the harmonic source's own default (Section III)
-    for key, value in (parameters or {}).items():
-        if key not in values:
-            raise ModelError(f"unknown drillstring parameter {key!r}; known: {', '.join(values)}")
-        values[key] = value
+        defaults["Wob0"] = 10.0  # the harmonic source's own default (Section III)
+    values = model_parameters(defaults, parameters, "drillstring")
     sections = n - 1
     graph = PortGraph(values, name=name or f"drillstring-{n}")
     graph.add("table", rotary_table())

@@ -165,9 +165,13 @@ def _cascade(run, i, source, edge, candidates, group):
 
 
 @jit
-def _take_and_cascade(run, group, size, candidates, moved):
-    """Take the edges ``group[:size]``, count them, and run the cascade of every instance
-    they moved (``moved``: scratch). Returns the reason to stop, or 0."""
+def _fire(run, candidates, n, group, moved):
+    """The winner among the ``n`` candidate edges of one instance, with its partners, taken
+    and counted, then the cascade of every instance it moved (``group``, ``moved``: scratch).
+    Returns the reason to stop, or 0."""
+    size = _winner(run, candidates, n, group) if n else 0
+    if size == 0:
+        return 0
     m = field(run, "m")
     for q in range(size):  # (the group is overwritten by the cascades)
         moved[q, 0], moved[q, 1], moved[q, 2] = group[q, 0], m[group[q, 0]], group[q, 1]
@@ -237,10 +241,7 @@ def _capture(run, before, candidates, group, start, room):
             if cond[ro + candidates[c, 1]] > 0.5:
                 candidates[kept, 0], candidates[kept, 1] = candidates[c, 0], candidates[c, 1]
                 kept += 1
-        size = _winner(run, candidates, kept, group) if kept else 0
-        if size == 0:
-            continue
-        code = _take_and_cascade(run, group, size, candidates, moved)
+        code = _fire(run, candidates, kept, group, moved)
         if code:
             return code
     flipped = False  # then the branches of the new state, for the next step
@@ -275,10 +276,7 @@ def _capture(run, before, candidates, group, start, room):
             ):
                 candidates[n, 0], candidates[n, 1] = i, j
                 n += 1
-        size = _winner(run, candidates, n, group) if n else 0
-        if size == 0:
-            continue
-        code = _take_and_cascade(run, group, size, candidates, moved)
+        code = _fire(run, candidates, n, group, moved)
         if code:
             return code
     if flipped:  # the outputs (and other instances' guards) with the new branches
