@@ -237,8 +237,8 @@ def banded_coulomb(
         Modes ``stick``, ``transition``, ``slip``, with the friction torque as the value;
         initial mode ``stick``.
     """
-    moving = sp.Abs(speed) - band
-    excess = sp.Abs(applied) - static
+    outside = sp.Abs(speed) - band  # (names of their own: tests/mutation_check.py edits karnopp)
+    beyond = sp.Abs(applied) - static
     return ModeFamily(
         values={"stick": applied, "transition": static * sp.sign(speed), "slip": kinetic},
         invariants={
@@ -247,8 +247,8 @@ def banded_coulomb(
             "slip": sp.Abs(speed) >= band,
         },
         edges=(
-            Edge("stick", "transition", excess, "rising"),
-            Edge("transition", "slip", moving, "rising"),
+            Edge("stick", "transition", beyond, "rising"),
+            Edge("transition", "slip", outside, "rising"),
             Edge(
                 "transition",
                 "stick",
@@ -257,7 +257,7 @@ def banded_coulomb(
                 reset={speed.name: sp.Integer(0)},
                 condition=sp.Abs(applied) <= static,
             ),
-            Edge("slip", "transition", moving, "falling"),
+            Edge("slip", "transition", outside, "falling"),
         ),
         initial="stick",
     )
