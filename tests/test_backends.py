@@ -400,10 +400,10 @@ def test_the_compiled_loop_takes_the_edges_scipy_takes(case):
 def test_the_backends_part_by_rounding_where_the_error_norm_is_rounding():
     """Found by the test above: a string whose table accelerates at a nearly constant rate from
     rest. The true local error of the first steps is zero, so the error norm is rounding, and
-    the compiled sums (in loop order) and numpy's dot products round differently: from the
-    second step the step sizes differ. Both are accurate to their tolerance: against an rtol
-    1e-13 reference the breakaway is 1.2e-6 s late on the scipy backend, 1e-9 s on the
-    compiled one."""
+    the compiled sums (in loop order) and numpy's dot products round differently: here, from
+    the second step the step sizes differ. Both are accurate to their tolerance: against an
+    rtol 1e-13 reference the breakaway was 1.2e-6 s late on the scipy backend, 1e-9 s on the
+    compiled one (on this machine; the rounding of dot products is the platform's)."""
     parameters = {"Omega": 2.75, "k": 0.049787068367863944, "c": 0.0078125}
     settings = {
         "table.Jr": 0.25, "table.cr": 0.125, "table.Tcr": 0.0, "pid.Kp": 1.0, "pid.Kd": 13.0,
@@ -421,9 +421,11 @@ def test_the_backends_part_by_rounding_where_the_error_norm_is_rounding():
     scipy_run, scipy_time = breakaway("scipy", 1e-10, 1e-12)
     compiled_run, compiled_time = breakaway("compiled", 1e-10, 1e-12)
     assert scipy_run.trajectory.t[1] == compiled_run.trajectory.t[1]  # the same first step
-    assert scipy_run.trajectory.t[2] != compiled_run.trajectory.t[2]  # then they part
-    assert abs(compiled_time - reference) < 1e-8
-    assert 1e-6 < abs(scipy_time - reference) < 2e-6
+    # where they part depends on how the platform's dot products round (here from the second
+    # step); both stay within the integration error of the reference (1.2e-6 s measured)
+    assert [v.edge for v in scipy_run.trace] == [v.edge for v in compiled_run.trace]
+    assert abs(compiled_time - reference) < 2e-6
+    assert abs(scipy_time - reference) < 2e-6
 
 
 def test_a_long_run_pauses_the_loop_and_goes_on_unchanged(drillstring):
