@@ -226,6 +226,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
 
 
+def _load(args):
+    """The model file of ``args``, built with the ``--set`` values of its structural
+    parameters (the number of cells of a string, ...)."""
+    model = load_model(args.model)
+    structural = {n: v for n, v in args.assignments if n in model.structural}
+    return load_model(args.model, parameters=structural) if structural else model
+
+
 def _parameters(model, assignments) -> dict[str, float]:
     values = {}
     for name, value in assignments:
@@ -247,7 +255,7 @@ def _run(args) -> int:
         raise ModelError("--csv needs --dt, the sampling interval")
     if args.dt is not None and not args.csv:
         raise ModelError("--dt goes with --csv FILE")
-    model = load_model(args.model)
+    model = _load(args)
     parameters = _parameters(model, args.assignments)
     if args.no_trajectory and args.csv:
         raise ModelError("--csv needs the trajectory; it cannot go with --no-trajectory")
@@ -290,6 +298,10 @@ def _run(args) -> int:
     return code
 
 
+FINAL_SHOWN = 12
+"""The most final state values the run summary prints."""
+
+
 def _print_summary(name: str, result, metrics: dict) -> None:
     c, timing = result.counters, result.timing
     print(f"model {name}: {result.status} at t = {result.t_final:.12g}")
@@ -300,7 +312,10 @@ def _print_summary(name: str, result, metrics: dict) -> None:
     )
     print(f"mode trace: {len(result.trace)} segments")
     print(result.trace.table())
-    final = ", ".join(f"{k} = {v:.12g}" for k, v in result.final_state.items())
+    state = list(result.final_state.items())
+    final = ", ".join(f"{k} = {v:.12g}" for k, v in state[:FINAL_SHOWN])
+    if len(state) > FINAL_SHOWN:
+        final += f", ... ({len(state) - FINAL_SHOWN} more states: --json has them all)"
     mode = mode_text(result.automaton.mode_label(result.final_mode))
     print(f"final: mode {mode}; {final}")
     if metrics:
@@ -391,7 +406,7 @@ def _export(args) -> int:
 def _plot(args) -> int:
     from .plotting import plot_run
 
-    model = load_model(args.model)
+    model = _load(args)
     code = EXIT_OK
     try:
         result = model.simulate(parameters=_parameters(model, args.assignments), t_end=args.t_end)
@@ -410,7 +425,7 @@ def _sweep(args) -> int:
 
     from .sweep import Sweep, parse_grid
 
-    model = load_model(args.model)
+    model = _load(args)
     if args.jobs < 1:
         raise ModelError("--jobs must be at least 1")
     sweep = Sweep(

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any, cast
 
 from .automaton import Automaton, HybridAutomaton
+from .components.field import StringLayout
 from .errors import ModelError
 from .graph import PortGraph
 from .result import Result
@@ -34,6 +35,13 @@ class Model:
         The port graph, for a model of components.
     outputs : dict of str to str
         Aliases (``[outputs]``): name -> a state or output of the automaton.
+    string : StringLayout or None
+        Where the cells are, for a model with a ``[string]``
+        (:class:`~hybridrill.components.StringLayout`).
+    structural : frozenset of str
+        The parameters that shape the model (the number of cells, a section's length): a new
+        value of one needs a new model (:func:`~hybridrill.load_model` with ``parameters=``);
+        :meth:`simulate` refuses them.
     """
 
     name: str
@@ -44,6 +52,8 @@ class Model:
     source: str | None = None
     graph: PortGraph | None = None
     outputs: Mapping[str, str] = field(default_factory=dict)
+    string: StringLayout | None = None
+    structural: frozenset[str] = frozenset()
 
     def summary(self) -> str:
         """One line: the model's size."""
@@ -94,6 +104,7 @@ class Model:
         **settings
             Simulation settings overriding the file's (``rtol=1e-10``).
         """
+        self._unstructural(parameters)
         return simulate(
             self.automaton,
             self._t_end(t_end),
@@ -122,6 +133,8 @@ class Model:
         **settings
             Simulation settings overriding the file's.
         """
+        for point in parameter_sets:
+            self._unstructural(point)
         return simulate_many(
             self.automaton,
             self._t_end(t_end),
@@ -129,6 +142,16 @@ class Model:
             t_start=self.t_start,
             options=self.options(**settings),
         )
+
+    def _unstructural(self, parameters: Mapping[str, float] | None) -> None:
+        """Refuse a new value of a structural parameter: it needs a new model."""
+        for name, value in (parameters or {}).items():
+            if name in self.structural and value != self.parameters[name]:
+                raise ModelError(
+                    f"{name} shapes the model (the number or the size of its cells): read the "
+                    f"model anew with it, load_model(path, parameters={{{name!r}: {value!r}}}) "
+                    "or --set on the command line"
+                )
 
     def _t_end(self, t_end: float | None) -> float:
         t_end = self.t_end if t_end is None else t_end

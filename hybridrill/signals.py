@@ -13,7 +13,10 @@ import numpy as np
 
 from .result import Result
 
-__all__ = ["signals", "evaluate", "resolve"]
+__all__ = ["signals", "stored_signals", "stored_rows", "evaluate", "resolve"]
+
+CHUNK = 2048
+"""Times evaluated at once by :func:`stored_signals` (its memory is bounded by this)."""
 
 
 def resolve(automaton, name: str, aliases: Mapping[str, str] | None = None) -> str:
@@ -62,6 +65,59 @@ def signals(
     states = states.reshape(len(result.states), -1)
     vectors = result.trace.vectors_at(times)
     return _evaluate(result.automaton, result.parameters, names, times, states, vectors, aliases)
+
+
+def stored_rows(result: Result, window: tuple[float, float] | None = None) -> np.ndarray:
+    """The indices of the points a run stored (``result.trajectory.times``, ``.points``),
+    those in ``[T0, T1]`` if a window is given."""
+    times = result.trajectory.times
+    if window is None:
+        return np.arange(len(times))
+    return np.flatnonzero((times >= window[0]) & (times <= window[1]))
+
+
+def stored_signals(
+    result: Result,
+    names: Sequence[str],
+    window: tuple[float, float] | None = None,
+    aliases: Mapping[str, str] | None = None,
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """States and outputs of a run at the points it stored (the solver's steps), without dense
+    output: what a run of the time-stepping solver, or one with ``dense=False``, can give.
+
+    Parameters
+    ----------
+    result : Result
+    names : sequence of str
+        States, outputs, or aliases of them.
+    window : (float, float), optional
+        Only the points in ``[T0, T1]``.
+    aliases : mapping, optional
+
+    Returns
+    -------
+    times : numpy.ndarray
+        The stored times, in order (an event time appears twice: before and after it).
+    values : dict of str to numpy.ndarray
+        One array per name, in the order given.
+    """
+    trajectory = result.trajectory
+    times = trajectory.times
+    rows = stored_rows(result, window)
+    # at an event time the second point is after the event, in the modes entered there
+    second = np.append(False, times[rows][1:] == times[rows][:-1])
+    parts: dict[str, list[np.ndarray]] = {name: [] for name in names}
+    for start in range(0, len(rows), CHUNK):
+        chunk = rows[start : start + CHUNK]
+        t = times[chunk]
+        after = second[start : start + CHUNK]
+        vectors = result.trace.vectors_at(np.where(after, t, np.nextafter(t, -np.inf)))
+        states = np.ascontiguousarray(trajectory.points[chunk].T)
+        values = _evaluate(result.automaton, result.parameters, names, t, states, vectors, aliases)
+        for name in names:
+            parts[name].append(values[name])
+    empty = np.empty(0)
+    return times[rows], {n: np.concatenate(v) if v else empty for n, v in parts.items()}
 
 
 def evaluate(

@@ -27,6 +27,7 @@ import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -53,6 +54,28 @@ METRIC_COLUMNS = (
     "torque_fluctuation_u",
     "return_map_converged",
 )
+STRING_METRIC_COLUMNS = (
+    "window_start",
+    "window_end",
+    "torque_max",
+    "torque_min",
+    "torque_mean",
+    "period",
+    "period_cv",
+    "breakoff_torque",
+    "breakoff_time",
+    "stick_slip",
+    "stick_fraction",
+    "n_stick_phases",
+    "bit_speed_max",
+    "bit_speed_min",
+    "bit_speed_mean",
+    "severity",
+    "stuck_fraction_mean",
+    "stuck_fraction_max",
+)
+"""The metric columns of a model with a ``[string]``
+(:func:`hybridrill.analysis.string_metrics`)."""
 
 
 @dataclass(frozen=True)
@@ -104,16 +127,28 @@ def point_key(values: Iterable[float | str]) -> tuple[str, ...]:
 
 
 # -- one point ---------------------------------------------------------------------------------
-_MODELS: dict[str, object] = {}
+_MODELS: dict[str, Any] = {}
 
 
-def _model(path: str):
-    """The model of ``path``, loaded (and, through its runs, compiled) once per process."""
+def _model(path: str, parameters: Mapping[str, float] | None = None):
+    """The model of ``path``, loaded (and, through its runs, compiled) once per process; built
+    anew for new values of its structural parameters among ``parameters``."""
+    from .io.modelfile import load_model
+
     if path not in _MODELS:
-        from .io.modelfile import load_model
-
         _MODELS[path] = load_model(path)
-    return _MODELS[path]
+    model = _MODELS[path]
+    shape = {
+        k: float(v)
+        for k, v in (parameters or {}).items()
+        if k in model.structural and v != model.parameters[k]
+    }
+    if not shape:
+        return model
+    key = f"{path}?{sorted(shape.items())}"
+    if key not in _MODELS:
+        _MODELS[key] = load_model(path, parameters=shape)
+    return _MODELS[key]
 
 
 def run_point(
@@ -136,7 +171,7 @@ def run_point(
     """
     start = time.perf_counter()
     try:
-        model = _model(path)
+        model = _model(path, parameters)
         try:
             result = model.simulate(parameters=dict(parameters), t_end=t_end, **(settings or {}))
         except SimulationStopped as stop:
@@ -291,7 +326,8 @@ class Sweep:
     @property
     def columns(self) -> list[str]:
         """The CSV columns: the grid parameters, then the results."""
-        return [*(g.name for g in self.grids), *FIXED_COLUMNS, *METRIC_COLUMNS]
+        metrics = STRING_METRIC_COLUMNS if _model(self.model_path).string else METRIC_COLUMNS
+        return [*(g.name for g in self.grids), *FIXED_COLUMNS, *metrics]
 
     def points(self) -> list[tuple[float, ...]]:
         """Every point of the grid."""

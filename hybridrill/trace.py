@@ -28,11 +28,22 @@ import numpy as np
 __all__ = ["Visit", "ModeTrace", "ComponentTrace", "StateHistory", "mode_text"]
 
 
+CHECKPOINT_ENTRIES = 4_000_000
+"""The most mode numbers a :class:`ModeTrace` keeps to find the mode vector of any visit."""
+
+MODE_TEXT_COMPONENTS = 8
+"""Above this many components, a mode label is shown as a census of its modes."""
+
+
 def mode_text(label: Mapping[str, str]) -> str:
     """A mode label as text: ``stick``, or ``pid=linear;bit=stick`` for several components
-    (components whose only mode is ``run`` are left out)."""
+    (components whose only mode is ``run`` are left out); above
+    :data:`MODE_TEXT_COMPONENTS` components, how many are in each mode
+    (``stick 79, transition 1, slip 20, run 102``)."""
     if len(label) == 1:
         return next(iter(label.values()))
+    if len(label) > MODE_TEXT_COMPONENTS:
+        return ", ".join(f"{m} {n}" for m, n in Counter(label.values()).items())
     shown = [f"{c}={m}" for c, m in label.items() if m != "run"]
     return ";".join(shown or (f"{c}={m}" for c, m in label.items()))
 
@@ -196,16 +207,54 @@ class ModeTrace(Sequence[Visit]):
         return self._te
 
     @cached_property
-    def _vectors(self) -> np.ndarray:
-        """The mode vector of every visit (built on first use)."""
-        vectors = np.empty((len(self._te) + 1, len(self.initial)), dtype=np.int64)
-        vectors[0] = self.initial
-        rows = self._rows[:, [0, 3]].tolist()
-        for e in range(len(self._te)):
-            vectors[e + 1] = vectors[e]
-            for i, target in rows[self._first[e] : self._first[e + 1]]:
-                vectors[e + 1, i] = target
-        return vectors
+    def _checkpoints(self) -> tuple[int, np.ndarray]:
+        """``(stride, marks)``: the mode vector after every ``stride``-th event, ``stride``
+        chosen so that ``marks`` holds at most :data:`CHECKPOINT_ENTRIES` numbers (a run of
+        a thousand components and a million events does not keep a billion)."""
+        visits, width = len(self._te) + 1, max(len(self.initial), 1)
+        stride = max(1, -(-visits * width // CHECKPOINT_ENTRIES))
+        bounds = self._first[:visits:stride]  # the first transition after each mark
+        marks = np.repeat(self.initial[None, :], len(bounds), axis=0)
+        components, targets = self._rows[:, 0], self._rows[:, 3]
+        order = np.argsort(components, kind="stable")  # by component, in time within each
+        starts = np.searchsorted(components[order], np.arange(len(self.initial) + 1))
+        for i in np.flatnonzero(np.diff(starts)).tolist():
+            rows = order[starts[i] : starts[i + 1]]
+            last = np.searchsorted(rows, bounds, side="left") - 1  # its last row before each
+            taken = last >= 0
+            marks[taken, i] = targets[rows[last[taken]]]
+        return stride, marks
+
+    def _vector(self, visit: int) -> np.ndarray:
+        """The mode vector of visit ``visit``: its mark, and the transitions since."""
+        stride, marks = self._checkpoints
+        vector = marks[visit // stride].copy()
+        self._apply(vector, self._first[visit - visit % stride], self._first[visit])
+        return vector
+
+    def _apply(self, vector: np.ndarray, a: int, b: int) -> None:
+        """Take transitions ``a`` to ``b - 1`` into ``vector`` (the last of a component's
+        counts)."""
+        if b > a:
+            components = self._rows[a:b, 0][::-1]
+            _, last = np.unique(components, return_index=True)
+            vector[components[last]] = self._rows[a:b, 3][::-1][last]
+
+    def _visits(self, visits: Sequence[int] | np.ndarray) -> np.ndarray:
+        """The mode vectors of ``visits`` (in any order), shape ``(len(visits), components)``."""
+        visits = np.asarray(visits, dtype=np.int64)
+        out = np.empty((len(visits), len(self.initial)), dtype=np.int64)
+        stride, marks = self._checkpoints
+        vector, at = None, -1
+        for k in np.argsort(visits, kind="stable").tolist():
+            v = int(visits[k])
+            if vector is None or v // stride != at // stride or v < at:
+                vector, at = self._vector(v), v
+            elif v > at:
+                self._apply(vector, self._first[at], self._first[v])
+                at = v
+            out[k] = vector
+        return out
 
     def _event_edge(self, e: int) -> str:
         return " + ".join(self.edge_labels[self._first[e] : self._first[e + 1]])
@@ -222,7 +271,7 @@ class ModeTrace(Sequence[Visit]):
             index += n
         if not 0 <= index < n:
             raise IndexError("visit index out of range")
-        vector = self._vectors[index]
+        vector = self._vector(index)
         key = self.naming.mode_key(vector)
         last = index == n - 1
         t_start = self.t_start if index == 0 else float(self._te[index - 1])
@@ -252,11 +301,12 @@ class ModeTrace(Sequence[Visit]):
         """The mode of each visit."""
         keys: dict[bytes, Hashable] = {}
         out = []
-        for vector in self._vectors:
-            data = vector.tobytes()
-            if data not in keys:
-                keys[data] = self.naming.mode_key(vector)
-            out.append(keys[data])
+        for start in range(0, len(self), 4096):  # a block of visits at a time
+            for vector in self._visits(np.arange(start, min(start + 4096, len(self)))):
+                data = vector.tobytes()
+                if data not in keys:
+                    keys[data] = self.naming.mode_key(vector)
+                out.append(keys[data])
         return out
 
     @property
@@ -288,12 +338,12 @@ class ModeTrace(Sequence[Visit]):
         if time < self.t_start:
             raise ValueError(f"time {time} is before the start of the trace")
         index = int(np.searchsorted(self._te, time, side="right"))
-        return self.naming.mode_key(self._vectors[index])
+        return self.naming.mode_key(self._vector(index))
 
     def vectors_at(self, times: np.ndarray) -> np.ndarray:
         """The mode vector at each of ``times`` (right-continuous), shape
         ``(len(times), components)``."""
-        return self._vectors[np.searchsorted(self._te, times, side="right")]
+        return self._visits(np.searchsorted(self._te, np.ravel(times), side="right"))
 
     def component(self, name: str) -> ComponentTrace:
         """The visits of component ``name``'s modes."""
@@ -331,7 +381,11 @@ class ModeTrace(Sequence[Visit]):
                 lines.append(f"{'...':>5}")
                 continue
             v = self[i]
-            mode = ",".join(f"{m}" for m in v.label.values())
+            mode = (
+                mode_text(v.label)
+                if len(v.label) > MODE_TEXT_COMPONENTS
+                else ",".join(v.label.values())
+            )
             lines.append(f"{i:>5}  {v.t_start:>14.9g}  {v.t_end:>14.9g}  {mode:<24} {v.edge or ''}")
         return "\n".join(lines)
 

@@ -5,12 +5,22 @@
   run's :class:`~hybridrill.trace.ModeTrace` or on the segments of a ``--json`` document.
 * :mod:`~hybridrill.analysis.metrics`: drillstring stick-slip metrics over a time window, from
   the bit's phases and the run's signals, and the classification of a run.
+* :mod:`~hybridrill.analysis.field`: a field string's metrics (surface torque, the bit's
+  sticking, the break-off torque of the start-up, the fraction of the string stuck).
 * :mod:`~hybridrill.analysis.compare`: two runs side by side (a controller off against on).
 * :mod:`~hybridrill.analysis.document`: the same, for runs saved by ``hybridrill run --json``.
 """
 
 from .compare import compare_runs, first_divergence, metric_differences
 from .document import analyze_document, compare_documents, load_run_document
+from .field import (
+    breakoff,
+    first_release,
+    oscillation_period,
+    string_metrics,
+    stuck_fraction,
+    stuck_mask,
+)
 from .metrics import (
     CLASSES,
     PERIODIC_CV,
@@ -51,4 +61,10 @@ __all__ = [
     "phases_from_segments",
     "stick_onsets",
     "trace_statistics",
+    "string_metrics",
+    "stuck_fraction",
+    "breakoff",
+    "oscillation_period",
+    "stuck_mask",
+    "first_release",
 ]

@@ -8,7 +8,9 @@ import numpy as np
 
 from ..result import Result
 from ..signals import evaluate, signals
+from .field import string_metrics
 from .phases import component_phases, stick_onsets, trace_statistics
+from .window import clip_window, default_window
 
 __all__ = [
     "CLASSES",
@@ -30,11 +32,6 @@ STEADY_SEVERITY = 0.05
 
 PERIODIC_CV = 0.05
 """Largest coefficient of variation of the stick-onset intervals of a ``stick_slip`` run."""
-
-
-def default_window(result: Result) -> tuple[float, float]:
-    """The second half of the run."""
-    return (0.5 * (result.t_start + result.t_final), result.t_final)
 
 
 def _extremes_and_mean(values: np.ndarray, times: np.ndarray) -> tuple[float, float, float]:
@@ -92,20 +89,12 @@ def drillstring_metrics(
         ``speed_ratio`` (``bit_speed_max`` over the mean surface speed), and
         ``torque_fluctuation_NAME`` (``(max - min)/|mean|``) for each of ``torques``.
     """
-    t0, t1 = _clip(result, window)
+    t0, t1 = clip_window(result, window)
     steps = result.t[(result.t >= t0) & (result.t <= t1)]
     times = np.union1d(np.linspace(t0, t1, samples), steps)
     names = [speed, *([surface_speed] if surface_speed else []), *(torques or {}).values()]
     values = signals(result, list(dict.fromkeys(names)), times, aliases)
     return _metrics(result, (t0, t1), bit, times, values, speed, surface_speed, torques)
-
-
-def _clip(result: Result, window: tuple[float, float] | None) -> tuple[float, float]:
-    t0, t1 = default_window(result) if window is None else window
-    t0, t1 = max(t0, result.t_start), min(t1, result.t_final)
-    if not t1 > t0:
-        raise ValueError(f"the window [{t0:g}, {t1:g}] holds no part of the run")
-    return t0, t1
 
 
 def _metrics(result, window, bit, times, values, speed, surface_speed, torques) -> dict:
@@ -180,13 +169,17 @@ def model_metrics(
     model, result: Result, window: tuple[float, float] | None = None, recorder=None
 ) -> dict:
     """:func:`drillstring_metrics`, the ``classification`` and the ``return_map`` for a model
-    with a Karnopp ``bit`` component, else ``{}``.
+    with a Karnopp ``bit`` component; :func:`~hybridrill.analysis.string_metrics` and the
+    ``classification`` for a model with a ``[string]`` (its surface torque the alias
+    ``tau_m``, else the torque of the string's top spring ``pipe0``); else ``{}``.
 
     The signals are the model's aliases ``omega_b``, ``omega_r``, ``T_b`` and ``u`` where it has
     them, else ``bit.omega``, ``table.omega``, ``bit.T_b`` and ``pid.torque`` where they exist.
     A run that kept no dense output is measured from the :class:`Recorder` that observed it
     (``{}`` without one); a window that holds no part of the run gives ``{}``.
     """
+    if getattr(model, "string", None) is not None:
+        return _string_metrics(model, result, window)
     choice = _choice(model)
     if choice is None:
         return {}
@@ -209,6 +202,16 @@ def model_metrics(
         return {}
     metrics["classification"] = classify(result, metrics)
     metrics["return_map"] = return_map(result, (metrics["window"][0], metrics["window"][1]))
+    return metrics
+
+
+def _string_metrics(model, result: Result, window) -> dict:
+    torque = "tau_m" if "tau_m" in model.outputs else "pipe0.torque"
+    try:
+        metrics = string_metrics(result, model.string, window, torque=torque, aliases=model.outputs)
+    except ValueError:  # the window holds no part of the run
+        return {}
+    metrics["classification"] = classify(result, metrics)
     return metrics
 
 
@@ -298,7 +301,7 @@ class Recorder:
         if self._last is not None:
             self._sample(self._last, closed=True)
             self._last = None
-        t0, t1 = _clip(result, self.window)
+        t0, t1 = clip_window(result, self.window)
         times = np.concatenate(self._times) if self._times else np.empty(0)
         # the samples drillstring_metrics would take: its grid over the window, and the steps
         grid = np.linspace(t0, t1, self._samples)

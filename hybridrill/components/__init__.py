@@ -34,7 +34,15 @@ from ..ports import Subsystem
 from .bit import bit
 from .contact import contact_cell
 from .coupling import pipe, shock_sub
-from .field import FIELD_DEFAULTS, field_string, synthetic_geometry
+from .field import (
+    FIELD_DEFAULTS,
+    StringLayout,
+    add_string,
+    add_top_drive,
+    field_string,
+    string_layout,
+    synthetic_geometry,
+)
 from .inertia import inertia, rotary_table
 from .pid import pi_speed, pid
 from .string import drillstring
@@ -73,4 +81,8 @@ __all__ = [
     "field_string",
     "synthetic_geometry",
     "FIELD_DEFAULTS",
+    "add_string",
+    "add_top_drive",
+    "string_layout",
+    "StringLayout",
 ]

@@ -7,9 +7,10 @@ import functools
 import sympy as sp
 
 from ..automaton import HybridAutomaton, Mode
+from ..graph import PortGraph
 from ..ports import Subsystem, inputs, outputs
 
-__all__ = ["pipe", "shock_sub"]
+__all__ = ["pipe", "shock_sub", "wire"]
 
 
 def _spring_damper(type_name: str, k: str, c: str, defaults: dict, description: str) -> Subsystem:
@@ -57,3 +58,18 @@ def shock_sub() -> Subsystem:
         {"ka": 0.0, "ca": 0.0},
         "shock sub: torque = ka*(angle_top - angle_bottom) + ca*(speed_top - speed_bottom)",
     )
+
+
+def wire(
+    graph: PortGraph, coupling: str, above: str, below: str, port: str, *, react: bool = True
+) -> None:
+    """Wire the two-ended ``coupling`` (a :func:`pipe` or a :func:`shock_sub` in ``graph``)
+    between the components ``above`` and ``below``: their angles and speeds into its ends, its
+    torque into ``below``'s input ``port`` and, with ``react``, into ``above``'s ``load``."""
+    graph.connect(f"{above}.angle", f"{coupling}.angle_top")
+    graph.connect(f"{above}.speed", f"{coupling}.speed_top")
+    graph.connect(f"{below}.angle", f"{coupling}.angle_bottom")
+    graph.connect(f"{below}.speed", f"{coupling}.speed_bottom")
+    if react:
+        graph.connect(f"{coupling}.torque", f"{above}.load")
+    graph.connect(f"{coupling}.torque", f"{below}.{port}")

@@ -5,13 +5,14 @@ and slip against the borehole wall (Aarsnes & Shor 2018, ``../shared/spec/aarsne
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ModelError
 from ..graph import PortGraph
 from .contact import contact_cell
-from .coupling import pipe
+from .coupling import pipe, wire
 from .inertia import inertia, rotary_table
 from .pid import pi_speed
 from .string import model_parameters
@@ -24,6 +25,10 @@ __all__ = [
     "cell_intervals",
     "lumped",
     "stable_step",
+    "add_string",
+    "add_top_drive",
+    "StringLayout",
+    "string_layout",
 ]
 
 FIELD_DEFAULTS: Mapping[str, float] = {
@@ -85,15 +90,151 @@ def lumped(geometry: StringGeometry, cells: int) -> dict[str, np.ndarray]:
     }
 
 
-def stable_step(geometry: StringGeometry, cells: int) -> float:
+FRICTION_STEPS = 10
+"""Steps of the time-stepping solver in the shortest time a cell's friction stops it."""
+
+
+def stable_step(
+    geometry: StringGeometry,
+    cells: int,
+    *,
+    mu: float | None = None,
+    w_c: float | None = None,
+) -> float:
     """A step (s) for the time-stepping solver on :func:`field_string` (``geometry``,
     ``cells``): 2.5 over a bound of the chain's highest angular frequency, ``max_i sqrt(2 (k_i +
-    k_(i+1))/J_i)`` (Gershgorin), where the classical Runge-Kutta method is stable up to 2.83.
+    k_(i+1))/J_i)`` (Gershgorin), where the classical Runge-Kutta method is stable up to 2.83;
+    given ``mu`` and ``w_c``, also at most :data:`FRICTION_STEPS` steps in the shortest time
+    the static friction of a cell takes to stop it from the edge of its band,
+    ``min_i J_i w_c/(mu F_i)`` (some 25 ms for the synthetic case, whatever the cells: below
+    some 200 cells this is the tighter bound).
     """
     parts = lumped(geometry, cells)
     k = np.append(parts["k"], 0.0)  # the last cell's lower end is free
     omega = np.sqrt(2.0 * (k[:-1] + k[1:]) / parts["J"]).max()
-    return float(2.5 / omega)
+    step = 2.5 / omega
+    rubbing = parts["F"] > 0.0
+    if mu is not None and w_c is not None and mu > 0 and rubbing.any():
+        stop = (parts["J"][rubbing] * w_c / (mu * parts["F"][rubbing])).min()
+        step = min(step, stop / FRICTION_STEPS)
+    return float(step)
+
+
+@dataclass(frozen=True)
+class StringLayout:
+    """Where the cells of a string are: what analysis and plots need to read a run of it.
+
+    Attributes
+    ----------
+    geometry : StringGeometry
+    cells : tuple of str
+        The cell components from the top down (``cell1`` ... ``cellN``).
+    x : numpy.ndarray
+        The measured depth (m) of each cell, the middle of its length.
+    top : str
+        The component the string hangs from (the top drive).
+    bottom : str or None
+        The component under the lowest cell (a bit), or ``None``: the lower end is free.
+    """
+
+    geometry: StringGeometry
+    cells: tuple[str, ...]
+    x: np.ndarray
+    top: str
+    bottom: str | None = None
+
+    @property
+    def last(self) -> str:
+        """The lowest cell."""
+        return self.cells[-1]
+
+
+def add_string(
+    graph: PortGraph,
+    geometry: StringGeometry,
+    cells: int,
+    *,
+    top: str,
+    bottom: str | None = None,
+    kt: str | float = "kt",
+    mu: str | float = "mu",
+    f_rat: str | float = "f_rat",
+    w_c: str | float = "w_c",
+) -> StringLayout:
+    """Hang a string of ``cells`` cells on the wall from the component ``top``.
+
+    Every cell (``cell1`` at the top ... ``cellN``) is a :func:`contact_cell` lumped at the
+    middle of its length ``dx = L/cells``, with what the geometry gives over that length,
+    integrated exactly: inertia ``integral rho J dx``, viscous damping ``kt`` times it, static
+    wall friction ``mu integral Fc/mu dx``; so the cells' static torques add up to the
+    break-off torque ``integral Fc dx`` whatever ``cells``. A cell of a vertical stretch has no
+    wall friction and is an :func:`inertia` (one mode, ``run``). Torsional springs (``pipe0``
+    from ``top`` to the first cell's middle, ``pipe1`` ... between middles) have the stiffness
+    of the length they span (``1/integral dx/(J G)``).
+
+    Parameters
+    ----------
+    graph : PortGraph
+        The graph to add to; ``top`` (and ``bottom``) must be in it. ``top`` has outputs
+        ``angle`` and ``speed`` and an input ``load`` (the string's torque on it).
+    geometry : StringGeometry
+    cells : int
+        At least 1.
+    top : str
+    bottom : str, optional
+        A component under the lowest cell, with outputs ``angle`` and ``speed`` and an input
+        ``string`` (a :func:`~hybridrill.components.bit`): joined to the lowest cell by the
+        spring of the last half cell (``pipeN``). Without it the lower end is free (bit off
+        bottom).
+    kt, mu, f_rat, w_c : str or float
+        The damping constant (1/s), the friction factor, kinetic over static friction and the
+        velocity band (rad/s): numbers, or expressions of the graph's parameters.
+
+    Returns
+    -------
+    StringLayout
+    """
+    if isinstance(cells, bool) or not isinstance(cells, int) or cells < 1:
+        raise ModelError(f"a field string needs a whole number of cells, at least 1; got {cells!r}")
+    parts = lumped(geometry, cells)
+    above = top
+    for i in range(1, cells + 1):
+        cell, J, friction = f"cell{i}", float(parts["J"][i - 1]), float(parts["F"][i - 1])
+        damping = f"({kt})*{J!r}"
+        if friction > 0.0:
+            graph.add(
+                cell,
+                contact_cell(),
+                J=J,
+                c=damping,
+                Fs=f"({mu})*{friction!r}",
+                f_rat=f_rat,
+                w_c=w_c,
+            )
+        else:  # a vertical stretch does not touch the wall: no friction, no modes
+            graph.add(cell, inertia(), J=J, c=damping, Tc=0.0)
+        _join(graph, f"pipe{i - 1}", float(parts["k"][i - 1]), above, cell, "drive")
+        above = cell
+    if bottom is not None:
+        x_last = geometry.length * (1.0 - 0.5 / cells)
+        k = 1.0 / geometry.compliance(x_last, geometry.length)
+        _join(graph, f"pipe{cells}", k, above, bottom, "string")
+    return string_layout(geometry, cells, top=top, bottom=bottom)
+
+
+def string_layout(
+    geometry: StringGeometry, cells: int, *, top: str = "top", bottom: str | None = None
+) -> StringLayout:
+    """The :class:`StringLayout` of the string :func:`add_string` builds with these
+    arguments."""
+    x = (np.arange(cells) + 0.5) * (geometry.length / cells)
+    return StringLayout(geometry, tuple(f"cell{i}" for i in range(1, cells + 1)), x, top, bottom)
+
+
+def _join(graph: PortGraph, spring: str, k: float, above: str, below: str, port: str) -> None:
+    """A spring ``spring`` of stiffness ``k`` from ``above`` to ``below`` (its input ``port``)."""
+    graph.add(spring, pipe(), k=k, c=0.0)
+    wire(graph, spring, above, below, port)
 
 
 def field_string(
@@ -105,16 +246,9 @@ def field_string(
 ) -> PortGraph:
     """A top drive turning a string of ``cells`` cells on the wall, bit off bottom.
 
-    Every cell (``cell1`` at the top ... ``cellN``) is a :func:`contact_cell` lumped at the
-    middle of its length ``dx = L/cells``, with what the geometry gives over that length,
-    integrated exactly: inertia ``integral rho J dx``, viscous damping ``kt`` times it, static
-    wall friction ``mu integral Fc/mu dx``; so the cells' static torques add up to the
-    break-off torque ``integral Fc dx`` whatever ``cells``. A cell of a vertical stretch has no
-    wall friction and is an :func:`inertia` (one mode, ``run``). Torsional springs (``pipe0``
-    from the top drive to the first cell's middle, ``pipe1`` ... between middles) have the
-    stiffness of the length they span (``1/integral dx/(J G)``). The top drive (``top``,
-    inertia ``I_TD``) is turned by a PI speed loop (``speed_control``) commanded ``rpm``; the
-    last cell's lower end is free.
+    The top drive (``top``, a :func:`rotary_table` of inertia ``I_TD``) is turned by a PI speed
+    loop (``speed_control``, :func:`pi_speed`) commanded ``rpm``; the string hangs from it as
+    :func:`add_string` builds it; the last cell's lower end is free.
 
     Parameters
     ----------
@@ -130,37 +264,18 @@ def field_string(
     -------
     PortGraph
     """
-    if isinstance(cells, bool) or not isinstance(cells, int) or cells < 1:
-        raise ModelError(f"a field string needs a whole number of cells, at least 1; got {cells!r}")
     values = model_parameters(FIELD_DEFAULTS, parameters, "field-string")
     graph = PortGraph(values, name=name or f"field-string-{cells}")
-    graph.add("top", rotary_table(), Jr="I_TD", cr=0.0, Tcr=0.0)
-    graph.add("speed_control", pi_speed(), w_cmd="rpm*pi/30", kp="kp", ki="ki", T_sp="T_sp")
-    graph.connect("speed_control.torque", "top.drive")
-    graph.connect("top.speed", "speed_control.speed")
-    parts = lumped(geometry, cells)
-    above = "top"
-    for i in range(1, cells + 1):
-        cell, J, friction = f"cell{i}", float(parts["J"][i - 1]), float(parts["F"][i - 1])
-        if friction > 0.0:
-            graph.add(
-                cell,
-                contact_cell(),
-                J=J,
-                c=f"kt*{J!r}",
-                Fs=f"mu*{friction!r}",
-                f_rat="f_rat",
-                w_c="w_c",
-            )
-        else:  # a vertical stretch does not touch the wall: no friction, no modes
-            graph.add(cell, inertia(), J=J, c=f"kt*{J!r}", Tc=0.0)
-        spring = f"pipe{i - 1}"
-        graph.add(spring, pipe(), k=float(parts["k"][i - 1]), c=0.0)
-        graph.connect(f"{above}.angle", f"{spring}.angle_top")
-        graph.connect(f"{above}.speed", f"{spring}.speed_top")
-        graph.connect(f"{cell}.angle", f"{spring}.angle_bottom")
-        graph.connect(f"{cell}.speed", f"{spring}.speed_bottom")
-        graph.connect(f"{spring}.torque", f"{above}.load")
-        graph.connect(f"{spring}.torque", f"{cell}.drive")
-        above = cell
+    add_top_drive(graph)
+    add_string(graph, geometry, cells, top="top")
     return graph
+
+
+def add_top_drive(graph: PortGraph, top: str = "top", control: str = "speed_control") -> None:
+    """The top drive of Aarsnes & Shor (2018): ``top`` (a :func:`rotary_table` of inertia
+    ``I_TD``, no friction of its own) turned by ``control`` (:func:`pi_speed`, gains ``kp``,
+    ``ki``, set-point lag ``T_sp``, commanded ``rpm``), all model-level parameters."""
+    graph.add(top, rotary_table(), Jr="I_TD", cr=0.0, Tcr=0.0)
+    graph.add(control, pi_speed(), w_cmd="rpm*pi/30", kp="kp", ki="ki", T_sp="T_sp")
+    graph.connect(f"{control}.torque", f"{top}.drive")
+    graph.connect(f"{top}.speed", f"{control}.speed")

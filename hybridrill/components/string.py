@@ -7,7 +7,7 @@ from collections.abc import Mapping
 from ..errors import ModelError
 from ..graph import PortGraph
 from .bit import bit
-from .coupling import pipe, shock_sub
+from .coupling import pipe, shock_sub, wire
 from .inertia import inertia, rotary_table
 from .pid import pid
 from .wob import constant_wob, harmonic_wob, wob_feedback
@@ -105,18 +105,8 @@ def drillstring(
     for i, (top, bottom) in enumerate(zip(nodes, nodes[1:]), start=1):
         section = "pipe" if sections == 1 else f"pipe{i}"
         graph.add(section, pipe(), k=f"k*{sections}", c=f"c*{sections}")
-        graph.connect(f"{top}.angle", f"{section}.angle_top")
-        graph.connect(f"{top}.speed", f"{section}.speed_top")
-        graph.connect(f"{bottom}.angle", f"{section}.angle_bottom")
-        graph.connect(f"{bottom}.speed", f"{section}.speed_bottom")
-        graph.connect(f"{section}.torque", f"{top}.load")
-        graph.connect(f"{section}.torque", f"{bottom}.{'string' if bottom == 'bit' else 'drive'}")
-    above = nodes[-2]
-    graph.connect(f"{above}.angle", "shock.angle_top")
-    graph.connect(f"{above}.speed", "shock.speed_top")
-    graph.connect("bit.angle", "shock.angle_bottom")
-    graph.connect("bit.speed", "shock.speed_bottom")
-    graph.connect("shock.torque", "bit.absorber")
+        wire(graph, section, top, bottom, "string" if bottom == "bit" else "drive")
+    wire(graph, "shock", nodes[-2], "bit", "absorber", react=False)
     graph.connect("bit.speed", "wob.speed")
     graph.connect("wob_base.force", "wob.base")
     graph.connect("wob.force", "bit.wob")

@@ -48,7 +48,7 @@ MAX_EDGES = 63
 # the kernels' tables (hybridrill.kernels.cache.Kernel)
 M_EDGES, M_SURFACES, M_INVARIANT = range(3)
 E_TARGET, E_DIRECTION, E_PRIORITY, E_RESET, E_CONDITION, E_GUARD, E_SYNC, E_INDEX = range(8)
-S_DYNAMIC, S_AFFINE, S_COUPLED = range(3)
+S_DYNAMIC, S_AFFINE, S_COUPLED, S_LOCAL = range(4)
 TABLES: tuple[str, ...] = ("inst", "usrc", "udef", "dmode", "dedge", "dsurf", "lmap", "kern")
 TABLES += ("members",)
 TABLES += ("bounds", "evaluator")

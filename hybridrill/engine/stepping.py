@@ -17,9 +17,10 @@ surfaces inside the flows the signs at the step's start), and after each step:
   firing side fire, :func:`~hybridrill.guards.events.fires_at_entry`, but not the edge just
   taken: the step may have overshot its guard), up to ``max_cascade``; the resets of one
   instance reach the others' guards at the next step;
-* sets the branches of every surface to its sign at the new state (no sliding motion: a flow
-  with ``sign`` that would slide chatters at the step size, as in any explicit scheme; model
-  such motions as modes, as the Karnopp family does);
+* sets the branches of every surface to its sign at the new state, or, for a surface the
+  state is on, to the side the flow moves it to, as the event-driven entry does (no sliding
+  motion: a flow with ``sign`` that would slide chatters at the step size, as in any explicit
+  scheme; model such motions as modes, as the Karnopp family does);
 * counts every edge in the event limits (:func:`~hybridrill.engine.rules.limited`).
 
 A mode change is so located to within a step (it is recorded at the step's end), the state
@@ -32,14 +33,24 @@ import math
 
 import numpy as np
 
-from ..guards.events import crossed, fires_at_entry, tolerance
+from ..guards.events import SLIDING, choose_branch, crossed, fires_at_entry, tolerance
 from ..kernels import abi
 from .fields import field, fields
 from .jit import hot, jit
-from .layout import E_DIRECTION, E_GUARD, I_DEF, I_RO, I_SO, M_EDGES, M_SURFACES
+from .layout import (
+    E_DIRECTION,
+    E_GUARD,
+    I_DEF,
+    I_RO,
+    I_SO,
+    I_XO,
+    M_EDGES,
+    M_SURFACES,
+    S_LOCAL,
+)
 from .loop import _point
-from .model import outputs, raw
-from .rules import _winner, entry, limited, take
+from .model import call, outputs, raw
+from .rules import _side, _winner, entry, limited, take
 from .state import (
     F_STOP_T,
     F_T,
@@ -96,22 +107,30 @@ def _rk4(ctx, t, x, h, K, work, out):
 
 @jit
 def _branches(run, i):
-    """The branches of instance ``i``'s surfaces: their signs at the current state (inner
-    surfaces first: twice, so that an outer one sees the inner ones' new branches); its raw
-    event functions are then those of the state. Returns whether a branch changed."""
+    """The branches of instance ``i``'s surfaces: their signs at the current state, and for a
+    surface the state is on (within the guard tolerance: a cell just released, its speed
+    reset to 0), the side the flow moves the state to, by the rule of the event-driven entry
+    (:func:`~hybridrill.guards.events.choose_branch`; tangent or sliding: 0). Inner surfaces
+    first: twice, so that an outer one sees the inner ones' new branches; its raw event
+    functions are then those of the state. Returns whether a branch changed."""
     mo = run.model
     inst, dmode = fields(mo, "inst dmode")
     t, x, s, m = field(run, "F")[F_T], field(run, "x"), field(run, "s"), field(run, "m")
-    value = field(mo, "raw")
+    value, size_ = field(mo, "raw"), field(mo, "size")
+    tol = field(run, "sf")[SF_TOL]
     d, mode, so, ro = inst[i, I_DEF], m[i], inst[i, I_SO], inst[i, I_RO]
     ns, ne = dmode[d, mode, M_SURFACES], dmode[d, mode, M_EDGES]
     changed = False
     for _ in range(2):
         raw(mo, abi.EVENTS, i, t, x, s, m, value)
+        raw(mo, abi.SIZES, i, t, x, s, m, size_)
         again = False
         for k in range(ns):
             v = value[ro + ne + k]
-            branch = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else s[so + k])
+            if abs(v) > tolerance(tol, size_[ro + ne + k]) or math.isnan(v):
+                branch = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else s[so + k])
+            else:
+                branch = _on_surface(run, i, k, ro + ne + k)
             if branch != s[so + k]:
                 s[so + k] = branch
                 again = True
@@ -120,6 +139,48 @@ def _branches(run, i):
         changed = True
         raw(mo, abi.EVENTS, i, t, x, s, m, value)
     return changed
+
+
+@jit
+def _on_surface(run, i, k, q):
+    """The branch of surface ``k`` of instance ``i`` (raw event function ``q``), the state on
+    it: the side the flow moves the state to (the previous branch if that is not finite). A
+    surface of the instance's own state (``S_LOCAL``) moving off it at a rate takes its side
+    from the instance's own flow, with its inputs as they are in the workspace (as its
+    cascade sees them); any other is decided as the event-driven entry decides it, over the
+    whole model, and then leaves the workspace's outputs as the new branches give them."""
+    mo = run.model
+    inst, dmode, dsurf = fields(mo, "inst dmode dsurf")
+    t, x, s, m = field(run, "F")[F_T], field(run, "x"), field(run, "s"), field(run, "m")
+    d, so = inst[i, I_DEF], inst[i, I_SO]
+    slot = so + k
+    old = s[slot]
+    if dsurf[d, m[i], k, S_LOCAL]:
+        rate, xd = field(mo, "rate"), field(mo, "xd")
+        s[slot] = 1.0
+        call(mo, abi.FLOW, i, 0, t, x, s, m, xd, inst[i, I_XO])
+        raw(mo, abi.EVENT_RATES, i, t, x, s, m, rate)
+        plus = rate[q]
+        s[slot] = -1.0
+        call(mo, abi.FLOW, i, 0, t, x, s, m, xd, inst[i, I_XO])
+        raw(mo, abi.EVENT_RATES, i, t, x, s, m, rate)
+        minus = rate[q]
+        if plus != 0.0 and minus != 0.0 and not (math.isnan(plus) or math.isnan(minus)):
+            branch = choose_branch(plus, minus)
+            s[slot] = 0.0 if branch == SLIDING else branch
+            return s[slot]
+    s[slot] = 1.0
+    plus = _side(mo, i, q, t, x, s, m)
+    s[slot] = -1.0
+    minus = _side(mo, i, q, t, x, s, m)
+    branch = old
+    if not (math.isnan(plus) or math.isnan(minus)):
+        branch = choose_branch(plus, minus)
+        if branch == SLIDING:
+            branch = 0.0
+    s[slot] = branch
+    outputs(mo, t, x, s, m)
+    return branch
 
 
 @jit

@@ -21,7 +21,7 @@ A custom automaton is a component of ``type = "automaton"`` with the keys of the
 from __future__ import annotations
 
 import inspect
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import sympy as sp
 
@@ -36,8 +36,14 @@ from .schema import Table
 __all__ = ["read_graph"]
 
 
-def read_graph(top: Table, parameters: Mapping[str, float], name: str) -> PortGraph:
-    """Read ``[components.*]`` and ``[[connections]]`` of the file ``top``."""
+def read_graph(
+    top: Table,
+    parameters: Mapping[str, float],
+    name: str,
+    extend: Callable[[PortGraph], None] | None = None,
+) -> PortGraph:
+    """Read ``[components.*]`` and ``[[connections]]`` of the file ``top``; ``extend`` adds
+    what else the file builds (a ``[string]``) before the graph is checked."""
     try:
         graph = PortGraph(parameters, name=name)
     except ModelError as exc:
@@ -61,6 +67,8 @@ def read_graph(top: Table, parameters: Mapping[str, float], name: str) -> PortGr
             graph.connect(source, target)
         except ModelError as exc:
             raise _located(exc, table, table.path) from None
+    if extend is not None:
+        extend(graph)
     try:
         graph.check()
     except ModelError as exc:

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import os
 import tomllib
+from collections.abc import Mapping
 from dataclasses import fields
 from typing import cast
 
@@ -49,6 +50,7 @@ from ..options import SimulationOptions
 from .automaton_table import read_automaton, required_table
 from .components_table import read_graph
 from .schema import Table
+from .string_table import LAST_CELL, read_string
 
 __all__ = ["load_model", "loads_model"]
 
@@ -58,12 +60,17 @@ _SETTINGS = {f.name: _KINDS[cast(str, f.type)] for f in fields(SimulationOptions
 """The ``[simulation]`` keys besides ``t_start`` and ``t_end``, with their TOML types."""
 
 
-def load_model(path: str | os.PathLike) -> Model:
+def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | None = None) -> Model:
     """Read a model file.
 
     Parameters
     ----------
     path : str or path-like
+    parameters : mapping, optional
+        Values of the file's ``[parameters]`` to build the model with, in place of the file's.
+        Needed for a *structural* parameter (:attr:`Model.structural`: the number of cells of
+        a ``[string]``, a section's length), which shapes the model rather than entering its
+        equations; any parameter may be given.
 
     Returns
     -------
@@ -88,10 +95,12 @@ def load_model(path: str | os.PathLike) -> Model:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise ModelFileError("the model file is not UTF-8 text", (), name) from None
-    return loads_model(text, file=name)
+    return loads_model(text, file=name, parameters=parameters)
 
 
-def loads_model(text: str, *, file: str = "<string>") -> Model:
+def loads_model(
+    text: str, *, file: str = "<string>", parameters: Mapping[str, float] | None = None
+) -> Model:
     """Read a model from TOML text; see :func:`load_model`."""
     try:
         data = tomllib.loads(text)
@@ -101,17 +110,17 @@ def loads_model(text: str, *, file: str = "<string>") -> Model:
         raise ModelFileError("invalid TOML: nested too deeply", (), file) from None
     except ValueError as exc:  # e.g. an integer of more digits than Python converts
         raise ModelFileError(f"invalid TOML: {exc}", (), file) from None
-    return _read_model(Table(data, (), file))
+    return _read_model(Table(data, (), file), parameters or {})
 
 
-def _read_model(top: Table) -> Model:
+def _read_model(top: Table, overrides: Mapping[str, float]) -> Model:
     meta = top.take_table("model")
     name = "model"
     if meta is not None:
         name = meta.take_str("name", default=name)
         meta.take_str("description")
         meta.finish()
-    parameters = _read_parameters(top.take_table("parameters"))
+    parameters = _overridden(_read_parameters(top.take_table("parameters")), overrides)
     t_start, t_end, settings = _read_simulation(top.take_table("simulation"))
     forms = [form for form in ("automaton", "components") if form in top]
     if len(forms) != 1:
@@ -119,18 +128,39 @@ def _read_model(top: Table) -> Model:
             "a model file has either an [automaton] table (the raw form) or [components.*] "
             f"tables (the component form); this one has {' and '.join(forms) or 'neither'}"
         )
-    graph = None
+    graph, layout, structural, step = None, None, frozenset[str](), 0.0
+    if "string" in top and forms != ["components"]:
+        raise top.error("a [string] hangs from components: it needs [components.*] tables")
     if forms == ["automaton"]:
         automaton = read_automaton(required_table(top, "automaton"), parameters, name)
     else:
-        graph = read_graph(top, parameters, name)
+        hang = None
+        if "string" in top:
+
+            def hang(graph):
+                nonlocal layout, structural, step
+                layout, structural, step = read_string(top, graph, parameters)
+
+        graph = read_graph(top, parameters, name, extend=hang)
         try:
             automaton = graph.compose()
         except ModelError as exc:  # a component's constraint on its parameters
             raise ModelFileError(exc.message, ("components", *exc.path), top.file) from None
-    outputs = _read_outputs(top.take_table("outputs"), automaton, graph)
+    _check_settings(settings, step, top.file)
+    outputs = _read_outputs(top.take_table("outputs"), automaton, graph, layout)
     top.finish()
-    return Model(name, automaton, t_end, t_start, settings, top.file, graph, outputs)
+    return Model(
+        name, automaton, t_end, t_start, settings, top.file, graph, outputs, layout, structural
+    )
+
+
+def _overridden(parameters: dict[str, float], overrides: Mapping[str, float]) -> dict:
+    for key, value in overrides.items():
+        if key not in parameters:
+            known = ", ".join(parameters) or "none"
+            raise ModelError(f"unknown parameter {key!r}; the model's parameters: {known}")
+        parameters[key] = float(value)
+    return parameters
 
 
 def _read_parameters(table: Table | None) -> dict[str, float]:
@@ -139,7 +169,7 @@ def _read_parameters(table: Table | None) -> dict[str, float]:
     return {key: table.number(value, key) for key, value in table.take_items()}
 
 
-def _read_outputs(table: Table | None, automaton, graph) -> dict[str, str]:
+def _read_outputs(table: Table | None, automaton, graph, layout) -> dict[str, str]:
     """``[outputs]``: aliases of states or outputs (``omega_b = "bit.omega"``)."""
     if table is None:
         return {}
@@ -148,6 +178,8 @@ def _read_outputs(table: Table | None, automaton, graph) -> dict[str, str]:
     for alias, target in table.take_items():
         if not isinstance(target, str):
             raise table.error(f'expected a reference such as "bit.omega", got {target!r}', alias)
+        if layout is not None and target.startswith(f"{LAST_CELL}."):
+            target = layout.last + target[len(LAST_CELL) :]
         if target not in known:
             hint = "component.state or component.output" if graph else "a state or an output"
             raise table.error(f"{target!r} is not {hint}; known: {', '.join(known)}", alias)
@@ -171,8 +203,15 @@ def _read_simulation(table: Table | None):
         if value is not None:
             settings[key] = value
     table.finish()
+    return t_start, t_end, settings
+
+
+def _check_settings(settings: dict, step: float, file: str) -> None:
+    """Check the ``[simulation]`` settings; the time step ``dt`` defaults to ``step`` (a
+    string's stable step; 0: none)."""
+    if step > 0 and "dt" not in settings:
+        settings["dt"] = step
     try:
         SimulationOptions(**settings)
     except ModelError as exc:
-        raise ModelFileError(exc.message, ("simulation", *exc.path), table.file) from None
-    return t_start, t_end, settings
+        raise ModelFileError(exc.message, ("simulation", *exc.path), file) from None

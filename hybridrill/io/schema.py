@@ -72,6 +72,11 @@ class Table:
             return _MISSING
         return self.data[key]
 
+    def take_value(self, key: str, *, required: bool = False) -> Any:
+        """A value of any type (``None`` if it is absent), for the caller to check."""
+        value = self._get(key, required)
+        return None if value is _MISSING else value
+
     def take_items(self) -> list[tuple[str, Any]]:
         """Every key and value of a table whose keys are free (parameters, flows, resets)."""
         self._read.update(self.data)

@@ -111,8 +111,8 @@ class Kernel:
         Per mode and edge (-1 beyond the mode's edges): target mode, direction, priority,
         has a reset, has a condition, has a guard, synchronisation label (index in
         :attr:`sync`, -1 for none), index among the automaton's edges.
-    surfaces : numpy.ndarray, shape (n_modes, max_surfaces, 3)
-        Per mode and surface: dynamic, affine, coupled (see
+    surfaces : numpy.ndarray, shape (n_modes, max_surfaces, 4)
+        Per mode and surface: dynamic, affine, coupled, local (see
         :class:`~hybridrill.kernels.definition.SurfaceInfo`).
     origins : tuple of tuple of str
         Per mode, the discontinuous term of each surface.
@@ -138,10 +138,10 @@ class Kernel:
             for j, row in enumerate(edges):
                 self.edges[m, j] = row
         max_surfaces = max([len(s) for s in module.SURFACES] + [1])
-        self.surfaces = np.zeros((n_modes, max_surfaces, 3), dtype=np.int64)
+        self.surfaces = np.zeros((n_modes, max_surfaces, 4), dtype=np.int64)
         for m, surfaces in enumerate(module.SURFACES):
-            for i, (_, dynamic, affine, coupled) in enumerate(surfaces):
-                self.surfaces[m, i] = (dynamic, affine, coupled)
+            for i, (_, dynamic, affine, coupled, local) in enumerate(surfaces):
+                self.surfaces[m, i] = (dynamic, affine, coupled, local)
         self.origins = tuple(tuple(s[0] for s in surfaces) for surfaces in module.SURFACES)
         self.compile_seconds = compile_seconds
         self.name = ""

@@ -81,12 +81,16 @@ class SurfaceInfo:
         flow pushes onto it from both sides slides along it).
     coupled : int
         Bit ``k`` set: some expression multiplies this branch by the branch of surface ``k``.
+    local : bool
+        Whether it depends on the component's own state and time only, not on its inputs
+        (then its rate needs only the component's own flow).
     """
 
     origin: str
     dynamic: bool
     affine: bool
     coupled: int
+    local: bool
 
 
 class ModeExpressions:
@@ -199,7 +203,8 @@ class ModeExpressions:
                     if k != i and slope.has(other):
                         coupled |= 1 << k
             dynamic = bool(surface.expr.free_symbols & varying)
-            info.append(SurfaceInfo(surface.origin, dynamic, affine, coupled))
+            local = not surface.expr.free_symbols & set(d.u)
+            info.append(SurfaceInfo(surface.origin, dynamic, affine, coupled, local))
         return info
 
 

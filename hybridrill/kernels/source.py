@@ -113,7 +113,7 @@ def kernel_source(d: Definition) -> str:
         direction, priority, whether it has a reset, a condition and a guard, its
         synchronisation label (an index in ``SYNC``, -1 for none), its index among the
         automaton's edges), ``SURFACES`` (per mode, per surface: origin, dynamic, affine,
-        coupled) and ``SYNC``.
+        coupled, local) and ``SYNC``.
     """
     a = d.automaton
     names: list[Hashable] = list(a.modes)
@@ -138,7 +138,7 @@ def kernel_source(d: Definition) -> str:
             )
         )
         surfaces.append(
-            tuple((s.origin, s.dynamic, s.affine, s.coupled) for s in mode.surface_info)
+            tuple((s.origin, s.dynamic, s.affine, s.coupled, s.local) for s in mode.surface_info)
         )
     lines = [
         f'"""hybridrill kernel of the definition {d.key} (generated; do not edit)."""',

@@ -1,0 +1,199 @@
+"""Figures of field strings: surface trends, profiles along the string, space-time maps.
+
+Everything is drawn from the points a run stored (the solver's steps) and its mode trace, so
+runs of the time-stepping solver draw as well as event-driven ones.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .analysis.field import stuck_mask  # noqa: E402
+from .components.field import StringLayout  # noqa: E402
+from .plotting import CLASS_COLOURS, MODE_COLOURS  # noqa: E402
+from .result import Result  # noqa: E402
+from .signals import stored_rows, stored_signals  # noqa: E402
+
+__all__ = [
+    "plot_startup",
+    "plot_profiles",
+    "plot_space_time",
+    "plot_class_maps",
+    "MAX_MAP_TIMES",
+]
+
+MAX_MAP_TIMES = 1500
+"""The most times a space-time map draws (the stored points are thinned to as many)."""
+
+RAD_S_TO_RPM = 30.0 / np.pi
+
+
+def _save(fig, path: str | os.PathLike) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_startup(
+    runs: Sequence[tuple[str, Result]],
+    path: str | os.PathLike,
+    *,
+    aliases: Mapping[str, str],
+    breakoff: float | None = None,
+    title: str = "",
+) -> None:
+    """The start-up trends of surface torque ``tau_m`` and top-drive speed ``w_TD`` of
+    several runs (``(label, result)``), one colour each; ``breakoff`` draws the break-off
+    torque as a dotted line (the paper's Fig. 5)."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 5.6), sharex=True)
+    for label, result in runs:
+        times, values = stored_signals(result, ["tau_m", "w_TD"], None, aliases)
+        (line,) = top.plot(times, values["tau_m"] / 1e3, lw=0.8, label=label)
+        bottom.plot(times, values["w_TD"] * RAD_S_TO_RPM, lw=0.8, color=line.get_color())
+    if breakoff is not None:
+        top.axhline(breakoff / 1e3, ls=":", color="k", lw=0.8)
+        top.annotate(
+            "break-off torque",
+            (0.01, breakoff / 1e3),
+            xycoords=("axes fraction", "data"),
+            va="bottom",
+            fontsize=7,
+        )
+    top.set_ylabel("Surface torque τ_m (kN·m)")
+    bottom.set_ylabel("Top-drive speed (rpm)")
+    bottom.set_xlabel("Time (s)")
+    top.legend(fontsize=8, loc="upper right")
+    if title:
+        top.set_title(title, fontsize=10)
+    _save(fig, path)
+
+
+def _nearest(times: np.ndarray, wanted: float) -> int:
+    return int(np.argmin(np.abs(times - wanted)))
+
+
+def plot_profiles(
+    result: Result,
+    layout: StringLayout,
+    at: Sequence[float],
+    path: str | os.PathLike,
+    *,
+    title: str = "",
+) -> None:
+    """Torque and speed along the string at the stored points nearest to the times ``at``,
+    the cells in ``stick`` marked (the paper's Figs. 6-7)."""
+    cells = len(layout.cells)
+    springs = [f"pipe{i}" for i in range(cells)]
+    names = [*(f"{s}.torque" for s in springs), *(f"{c}.omega" for c in layout.cells)]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9.0, 4.2), sharey=True)
+    depth_springs = np.concatenate([[0.0], (layout.x[:-1] + layout.x[1:]) / 2])
+    colours = plt.get_cmap("viridis")(np.linspace(0.0, 0.9, len(at)))
+    for when, colour in zip(at, colours):
+        window = (when - 0.5, when + 0.5)
+        times, values = stored_signals(result, names, window)
+        if not len(times):
+            continue
+        k = _nearest(times, when)
+        torque = np.array([values[f"{s}.torque"][k] for s in springs])
+        speed = np.array([values[f"{c}.omega"][k] for c in layout.cells]) * RAD_S_TO_RPM
+        stuck = stuck_mask(result, layout, times[k : k + 1])[0]
+        label = f"t = {times[k]:.2f} s"
+        left.plot(torque / 1e3, depth_springs, color=colour, lw=0.9, label=label)
+        right.plot(speed, layout.x, color=colour, lw=0.9, label=label)
+        right.plot(speed[stuck], layout.x[stuck], "o", ms=2, color=MODE_COLOURS["stick"])
+    left.set_xlabel("Torque (kN·m)")
+    right.set_xlabel("Speed (rpm); stuck cells ●")
+    left.set_ylabel("Measured depth (m)")
+    left.invert_yaxis()
+    left.legend(fontsize=7, loc="lower left")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    _save(fig, path)
+
+
+def plot_space_time(
+    result: Result,
+    layout: StringLayout,
+    path: str | os.PathLike,
+    *,
+    window: tuple[float, float] | None = None,
+    title: str = "",
+) -> None:
+    """The string's speed over measured depth and time, the cells in ``stick`` drawn black."""
+    trajectory = result.trajectory
+    times = trajectory.times
+    rows = stored_rows(result, window)
+    rows = rows[np.unique(times[rows], return_index=True)[1]]  # one point per time
+    if len(rows) > MAX_MAP_TIMES:
+        rows = rows[np.linspace(0, len(rows) - 1, MAX_MAP_TIMES).astype(np.int64)]
+    t = times[rows]
+    columns = np.array([result.states.index(f"{c}.omega") for c in layout.cells])
+    speed = trajectory.points[np.ix_(rows, columns)] * RAD_S_TO_RPM
+    stuck = stuck_mask(result, layout, t)
+    fig, ax = plt.subplots(figsize=(8.0, 4.4))
+    extent = (t[0], t[-1], layout.geometry.length, 0.0)
+    image = ax.imshow(
+        speed.T, aspect="auto", extent=extent, cmap="viridis", interpolation="nearest"
+    )
+    ax.imshow(
+        np.where(stuck.T, 1.0, np.nan),
+        aspect="auto",
+        extent=extent,
+        cmap="gray_r",
+        vmin=0.0,
+        vmax=1.0,
+        interpolation="nearest",
+    )
+    fig.colorbar(image, ax=ax, label="Speed (rpm)")
+    ax.set_xlabel("Time (s)")
+    ax.set_ylabel("Measured depth (m); stuck cells black")
+    if title:
+        ax.set_title(title, fontsize=10)
+    _save(fig, path)
+
+
+def plot_class_maps(
+    maps: Sequence[tuple[str, np.ndarray]],
+    rpm: np.ndarray,
+    f_rat: np.ndarray,
+    path: str | os.PathLike,
+    *,
+    title: str = "",
+) -> None:
+    """Classification maps side by side: ``(label, classes)``, ``classes[i, j]`` the class of
+    ``rpm[i]`` and ``f_rat[j]``."""
+    fig, axes = plt.subplots(1, len(maps), figsize=(4.6 * len(maps), 4.0), squeeze=False)
+    names = list(CLASS_COLOURS)
+    cmap = matplotlib.colors.ListedColormap([CLASS_COLOURS[n] for n in names])
+    for ax, (label, classes) in zip(axes[0], maps):
+        codes = np.vectorize(names.index)(classes)
+        ax.pcolormesh(
+            _edges(f_rat), _edges(rpm), codes, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5
+        )
+        ax.set_xlabel("f_rat (kinetic / static friction)")
+        ax.set_ylabel("Commanded speed (rpm)")
+        ax.set_title(label, fontsize=9)
+    handles = [matplotlib.patches.Patch(color=CLASS_COLOURS[n], label=n) for n in names]
+    fig.legend(handles=handles, loc="lower center", ncol=len(names), fontsize=8, frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges around grid centres (for pcolormesh)."""
+    c = np.asarray(centres, dtype=float)
+    if len(c) == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    mid = (c[1:] + c[:-1]) / 2
+    return np.concatenate([[2 * c[0] - mid[0]], mid, [2 * c[-1] - mid[-1]]])
