@@ -10,6 +10,7 @@ from collections.abc import Mapping, Sequence
 from ..result import Result
 from ..signals import signals
 from ..trace import mode_text
+from .files import replace_atomically
 
 __all__ = ["run_document", "write_csv"]
 
@@ -67,8 +68,9 @@ def write_csv(
 
     The signals are ``names`` (states, outputs or ``aliases``), by default the states. The mode
     column gives the modes of the components that have more than one (``pid=high;bit=stick``).
-    The file is written to a temporary name and renamed into place, so that a reader never sees
-    half a file.
+    The file is written under a unique temporary name in its folder and renamed into place
+    (:func:`~hybridrill.io.files.replace_atomically`), so that a reader never sees half a file
+    and two runs writing the same file never mix their rows: the last to finish wins.
 
     Returns
     -------
@@ -78,14 +80,11 @@ def write_csv(
     times, _, modes = result.sample(dt)
     names = list(names) if names else list(result.states)
     values = signals(result, names, times, aliases)
-    target = os.fspath(path)
-    partial = target + ".partial"
     label = result.automaton.mode_label
-    with open(partial, "w", newline="") as handle:
+    with replace_atomically(path, newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["t", *names, "mode"])
         for i, time in enumerate(times):
             row = [repr(float(values[n][i])) for n in names]
             writer.writerow([repr(float(time)), *row, mode_text(label(modes[i]))])
-    os.replace(partial, target)
     return len(times)

@@ -1,0 +1,109 @@
+"""Hostile and broken input at the command line (issue 16): saved runs given to ``analyze``,
+files that cannot be written, pictures matplotlib cannot draw, schedulers that are not there,
+and two runs writing one ``--csv`` file. Every case ends in exit code 2 and one line of
+hybridrill's own words naming the file (and the key), never a traceback."""
+
+import errno
+import os
+
+import pytest
+from conftest import EXAMPLES
+
+import hybridrill.io.files
+from hybridrill import load_model
+from hybridrill.cli import main
+from hybridrill.io.results import write_csv
+
+THERMOSTAT = str(EXAMPLES / "thermostat.toml")
+
+
+def run(capsys, *args):
+    """The command's exit code, standard output and standard error."""
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exit:  # argparse's own errors
+        code = exit.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def refused(capsys, message, *args):
+    """Assert that the command exits 2 with one line holding ``message``; return the line."""
+    code, _, err = run(capsys, *args)
+    assert code == 2, err
+    assert "Traceback" not in err and ": None" not in err
+    assert len(err.strip().splitlines()) == 1
+    assert message in err
+    return err.strip()
+
+
+@pytest.fixture(scope="module")
+def document():
+    """A saved run of the thermostat (``hybridrill run --json``)."""
+    from hybridrill.io.results import run_document
+
+    model = load_model(THERMOSTAT)
+    return run_document(model.name, model.simulate(t_end=5.0, backend="scipy"))
+
+
+# -- run --csv: two runs of one file ------------------------------------------------------------
+def test_two_runs_writing_one_csv_never_share_a_temporary_file(tmp_path, monkeypatch):
+    model = load_model(THERMOSTAT)
+    short, long = (model.simulate(t_end=t, backend="scipy") for t in (1.0, 2.0))
+    target = tmp_path / "run.csv"
+    (tmp_path / "run.csv.partial").write_text("another program's file\n")
+    real_replace = os.replace
+    renamed = []
+
+    def replace(source, destination):
+        if not renamed:  # the first run is about to rename: a second run writes meanwhile
+            renamed.append(source)
+            assert write_csv(target, long, 0.1) == 21
+        renamed.append(source)
+        real_replace(source, destination)
+
+    monkeypatch.setattr(hybridrill.io.files.os, "replace", replace)
+    assert write_csv(target, short, 0.1) == 11
+    first, second, _ = renamed
+    assert first != second and first != str(tmp_path / "run.csv.partial")
+    assert os.path.dirname(first) == str(tmp_path) and first.endswith(".partial")
+    rows = target.read_text().splitlines()
+    assert len(rows) == 12 and rows[0] == "t,T,mode"  # the last to finish: whole, not mixed
+    assert (tmp_path / "run.csv.partial").read_text() == "another program's file\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.csv.partial"]
+    assert oct(target.stat().st_mode & 0o777) == oct(0o666 & ~_umask())
+
+
+def _umask():
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def test_csv_to_a_link_or_a_device(tmp_path, capfd):
+    model = load_model(THERMOSTAT)
+    result = model.simulate(t_end=1.0, backend="scipy")
+    real, link = tmp_path / "real.csv", tmp_path / "link.csv"
+    real.write_text("old\n")
+    link.symlink_to(real)
+    assert write_csv(link, result, 0.5) == 3  # written through the link, not replaced
+    assert link.is_symlink() and len(real.read_text().splitlines()) == 4
+    capfd.readouterr()
+    assert write_csv("/dev/stdout", result, 0.5) == 3
+    assert capfd.readouterr().out.splitlines() == real.read_text().splitlines()
+    assert os.path.islink("/dev/stdout")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.csv", "real.csv"]
+
+
+def test_failed_csv_write_leaves_no_temporary_file(tmp_path, monkeypatch):
+    model = load_model(THERMOSTAT)
+    result = model.simulate(t_end=1.0, backend="scipy")
+
+    def fail(*args):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(hybridrill.io.files.os, "replace", fail)
+    with pytest.raises(OSError) as caught:
+        write_csv(tmp_path / "run.csv", result, 0.5)
+    assert caught.value.filename == str(tmp_path / "run.csv")
+    assert list(tmp_path.iterdir()) == []
