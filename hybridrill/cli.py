@@ -39,6 +39,7 @@ from .analysis import (
 )
 from .errors import ModelError, SimulationStopped
 from .io.exports import FORMATS, export
+from .io.files import naming
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
 from .options import BACKENDS, METHODS, SOLVERS
@@ -423,14 +424,16 @@ def _sweep(args) -> int:
         settings={"backend": args.backend} if args.backend else {},
     )
     pending, total = len(sweep.pending()), len(sweep.points())
-    with tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr) as bar:
+    bar = tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr, delay=0.5)
+    with bar:  # shown after half a second: an error at the start (a lock, a scheduler) is one line
         ran, _ = sweep.run(args.jobs, args.scheduler, lambda done, _: bar.update(1))
     print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
     if args.plot:
         from .plotting import stability_map
 
         try:
-            stability_map(args.out, args.plot, model=model, parameters=sweep.fixed)
+            with naming(args.plot):
+                stability_map(args.out, args.plot, model=model, parameters=sweep.fixed)
         except ValueError as exc:
             raise ModelError(f"--plot: {exc}") from None
         print(f"wrote {args.plot}")

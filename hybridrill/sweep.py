@@ -3,8 +3,10 @@
 Each grid point is one run from the model's initial state; its row (the parameters, the status,
 the classification and every drillstring metric) is appended to a CSV file as soon as the point
 finishes. Running the same sweep again resumes it: the points already in the file are skipped;
-the sweep's settings are kept beside it (``OUT.sweep.json``) so that a sweep with other settings
-does not mix its rows in.
+the sweep's settings and the SHA-256 of the model file are kept beside it (``OUT.sweep.json``)
+so that a sweep with other settings, or of an edited model, does not mix its rows in. The file is
+read as CSV (a quoted field may hold line breaks), and a sweep holds its lock (``OUT.lock``)
+while it writes it, so that two sweeps never write one file.
 A point whose run fails is recorded with its error and does not stop the sweep.
 
 Executors:
@@ -18,13 +20,16 @@ Executors:
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import hashlib
+import io
 import itertools
 import json
 import math
 import os
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
@@ -32,6 +37,12 @@ import numpy as np
 
 from .analysis import model_metrics
 from .errors import ModelError, SimulationStopped
+from .io.files import naming, replace_atomically
+
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - not POSIX: sweeps are not locked
+    fcntl = None  # type: ignore[assignment]
 
 __all__ = ["Grid", "parse_grid", "Sweep", "run_point", "run_points", "read_rows"]
 
@@ -225,28 +236,188 @@ def _flatten(metrics: Mapping) -> dict:
 
 
 # -- the results file --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Records:
+    """A results file read as CSV: its header, its complete rows with the line each starts on,
+    where its complete records end (``end``, in bytes) and whether a record cut short follows
+    (``cut``)."""
+
+    header: list[str]
+    rows: list[tuple[int, dict[str, str]]]
+    end: int
+    cut: bool
+
+
+def _records(path: str) -> _Records:
+    """Read a results file as CSV (a quoted field may hold line breaks; blank lines are skipped).
+
+    Raises
+    ------
+    ModelError
+        If the file is not UTF-8 text, a record is not valid CSV, a row has another number of
+        fields than the header or repeats the header: anything but a last record cut short.
+    """
+    with naming(path), open(path, encoding="utf-8", newline="") as handle:
+        try:
+            text = handle.read()
+        except UnicodeDecodeError as exc:
+            raise ModelError(
+                f"not a results file: byte {exc.start} is not UTF-8 text", (), path
+            ) from None
+    lines = io.StringIO(text, newline="")
+    consumed = 0
+
+    def counted() -> Iterator[str]:
+        nonlocal consumed
+        for line in lines:
+            consumed += len(line)
+            yield line
+
+    reader = csv.reader(counted(), strict=True)
+    header: list[str] = []
+    rows: list[tuple[int, dict[str, str]]] = []
+    end, start = 0, 1
+
+    def records(cut: bool) -> _Records:
+        return _Records(header, rows, len(text[:end].encode("utf-8")), cut)
+
+    while True:
+        try:
+            fields = next(reader)
+        except StopIteration:
+            return records(cut=False)
+        except csv.Error as exc:
+            ended = text.endswith(("\n", "\r"))
+            if consumed == len(text) and (not ended or "unexpected end of data" in str(exc)):
+                return records(cut=True)  # the last record, cut short (in a quoted field)
+            raise ModelError(f"line {start}: not valid CSV ({exc})", (), path) from None
+        if text[consumed - 1 : consumed] not in ("\n", "\r"):  # the last, with no line end
+            return records(cut=True)
+        if fields and not header:
+            header = fields
+        elif fields == header:
+            raise ModelError(
+                f"line {start} repeats the header (two results files joined?); expected a "
+                "row of results: remove that line",
+                (),
+                path,
+            )
+        elif fields and len(fields) != len(header):
+            raise ModelError(
+                f"line {start}: expected a row of {len(header)} fields (the header's), got "
+                f"{len(fields)}: remove or repair that row",
+                (),
+                path,
+            )
+        elif fields:
+            rows.append((start, dict(zip(header, fields))))
+        end, start = consumed, reader.line_num + 1
+
+
+@contextlib.contextmanager
+def _lock(out: str) -> Iterator[None]:
+    """Hold the lock of the results file ``out`` (``fcntl.flock`` of ``OUT.lock``, taken
+    without waiting; the lock file stays).
+
+    Raises
+    ------
+    ModelError
+        If another process holds it: another sweep is writing ``out``.
+    """
+    if fcntl is None:  # pragma: no cover - not POSIX
+        yield
+        return
+    path = f"{out}.lock"
+    with naming(path), open(path, "a") as handle:
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ModelError(
+                f"another sweep is writing {out} (it holds {path}); wait for it to finish or "
+                "give another --out"
+            ) from None
+        yield
+
+
+def _read(path: str, repair: bool) -> _Records:
+    """:func:`_records`, and with ``repair`` the record cut short moved off the file (appended
+    to ``OUT.cut``, so that no byte is lost, then cut off): only while this process holds the
+    file's lock (:func:`_lock`)."""
+    records = _records(path)
+    if repair and records.cut:
+        with naming(path), open(path, "r+b") as handle:
+            handle.seek(records.end)
+            tail = handle.read()
+            with naming(f"{path}.cut"), open(f"{path}.cut", "ab") as kept:
+                kept.write(tail + b"\n")
+                kept.flush()
+                os.fsync(kept.fileno())
+            handle.truncate(records.end)
+    return records
+
+
 def read_rows(
     path: str | os.PathLike, repair: bool = True
 ) -> tuple[list[str], list[dict[str, str]]]:
-    """The header and complete rows of a results file. A last line cut short (a sweep killed
-    while writing it) is left out, and with ``repair`` removed from the file."""
-    with open(path, newline="") as handle:
-        text = handle.read()
-    lines = text.splitlines(keepends=True)
-    if not lines:
-        return [], []
-    header = next(csv.reader([lines[0]]))
-    good = [lines[0]]
-    for line in lines[1:]:
-        fields = next(csv.reader([line]), [])
-        if not line.endswith("\n") or len(fields) != len(header):
-            break
-        good.append(line)
-    if repair and len(good) != len(lines):
-        with open(path, "w", newline="") as handle:
-            handle.writelines(good)
-    rows = list(csv.DictReader(good))
-    return header, rows
+    """The header and complete rows of a results file, read as CSV.
+
+    A field may hold line breaks (it is quoted), blank lines are skipped. A last record cut
+    short (a sweep killed while writing it: no line end after it, or a quoted field open at the
+    end of the file) is left out, and with ``repair`` moved off the file (to ``OUT.cut``),
+    unless a sweep is writing the file (it holds ``OUT.lock``); nothing else is ever removed.
+
+    Raises
+    ------
+    ModelError
+        If the file is not a results file: not UTF-8 text, not valid CSV, a row with another
+        number of fields than the header, or a second header line. The message names the file
+        and the line.
+    """
+    name = os.fspath(path)
+    records = _records(name)
+    if repair and records.cut:
+        with contextlib.suppress(ModelError), _lock(name):
+            records = _read(name, repair=True)
+    return records.header, [row for _, row in records.rows]
+
+
+def _sha256(path: str) -> str:
+    """The SHA-256 of the bytes of the file ``path``, in hex."""
+    digest = hashlib.sha256()
+    with naming(path), open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+_JSON_KINDS = {list: "array", str: "string", int: "number", float: "number", bool: "boolean"}
+
+
+def _load_description(path: str, out: str) -> dict:
+    """The sweep description kept in ``path`` beside the results ``out``.
+
+    Raises
+    ------
+    ModelError
+        If it is not UTF-8 text holding a JSON object.
+    """
+    remedy = (
+        f"expected the JSON object hybridrill writes beside {out}; remove both files or give "
+        "another --out"
+    )
+    try:
+        with naming(path), open(path, encoding="utf-8") as handle:
+            description = json.load(handle)
+    except UnicodeDecodeError as exc:
+        raise ModelError(f"not text (byte {exc.start} is not UTF-8); {remedy}", (), path) from None
+    except json.JSONDecodeError as exc:
+        raise ModelError(f"not valid JSON ({exc}); {remedy}", (), path) from None
+    except RecursionError:
+        raise ModelError(f"nested too deeply to read; {remedy}", (), path) from None
+    if not isinstance(description, dict):
+        kind = _JSON_KINDS.get(type(description), "value")
+        raise ModelError(f"holds a JSON {kind}, not an object; {remedy}", (), path)
+    return description
 
 
 @dataclass
@@ -278,8 +449,13 @@ class Sweep:
     settings: Mapping[str, object] = field(default_factory=dict)
     batch_size: int = 50
 
+    model_sha256: str = field(init=False, repr=False, default="")
+    """The SHA-256 of the model file's bytes when the sweep was made: a results file is bound
+    to it (:attr:`description`)."""
+
     def __post_init__(self) -> None:
         model = _model(self.model_path)
+        self.model_sha256 = _sha256(self.model_path)
         names = [g.name for g in self.grids]
         if len(set(names)) != len(names):
             raise ModelError(f"a parameter appears in two --grid options: {names}")
@@ -299,9 +475,11 @@ class Sweep:
 
     @property
     def description(self) -> dict:
-        """What makes two sweeps the same: kept beside the results (``OUT.sweep.json``)."""
+        """What makes two sweeps the same: kept beside the results (``OUT.sweep.json``),
+        with the SHA-256 of the model file's bytes (``model_sha256``)."""
         return {
             "model": os.path.abspath(self.model_path),
+            "model_sha256": self.model_sha256,
             "grids": {g.name: list(g.values) for g in self.grids},
             "fixed": dict(self.fixed),
             "t_end": self.t_end,
@@ -309,15 +487,31 @@ class Sweep:
             "settings": {k: repr(v) for k, v in self.settings.items()},
         }
 
+    @property
+    def description_path(self) -> str:
+        """Where :attr:`description` is kept: ``OUT.sweep.json``."""
+        return f"{self.out}.sweep.json"
+
     def _check_description(self) -> None:
-        path = f"{self.out}.sweep.json"
+        path, now = self.description_path, self.description
         if os.path.exists(path):
-            with open(path) as handle:
-                before = json.load(handle)
-            if before != self.description:
-                changed = sorted(
-                    k for k in self.description if before.get(k) != self.description[k]
+            before = _load_description(path, self.out)
+            if (
+                before.get("model") == now["model"]
+                and before.get("model_sha256") != now["model_sha256"]
+            ):
+                was = (
+                    "has changed since"
+                    if "model_sha256" in before
+                    else "may have changed (the description has no model_sha256) since"
                 )
+                raise ModelError(
+                    f"the model file {self.model_path} {was} the sweep in {self.out} began "
+                    f"(its SHA-256 is not the one in {path}): the rows would mix two models; "
+                    f"give another --out, or remove {self.out} and {path} to start again"
+                )
+            if before != now:
+                changed = sorted(k for k in now if before.get(k) != now[k])
                 raise ModelError(
                     f"{self.out} holds a sweep with other settings ({', '.join(changed)} "
                     f"differ, see {path}); give another --out or remove both files"
@@ -329,18 +523,40 @@ class Sweep:
             )
 
     def pending(self) -> list[tuple[float, ...]]:
-        """The points not yet in the results file."""
-        done: set[tuple[str, ...]] = set()
+        """The points not yet in the results file (which is read, never changed).
+
+        Raises
+        ------
+        ModelError
+            If the results file or its description belongs to another sweep or another model
+            file's content, or is not a results file (:func:`read_rows`).
+        """
+        return self._pending(repair=False)[0]
+
+    def _pending(self, repair: bool) -> tuple[list[tuple[float, ...]], bool]:
+        """The pending points, and whether the results file has its header."""
         self._check_description()
-        if os.path.exists(self.out) and os.path.getsize(self.out) > 0:
-            header, rows = read_rows(self.out)
-            if header != self.columns:
+        done: set[tuple[str, ...]] = set()
+        header: list[str] = []
+        if os.path.exists(self.out):
+            records = _read(self.out, repair)
+            header = records.header
+            if header and header != self.columns:
                 raise ModelError(
                     f"{self.out} holds another sweep (its columns: {', '.join(header[:6])}, ...); "
                     "give another --out or remove it"
                 )
-            done = {point_key(row[g.name] for g in self.grids) for row in rows}
-        return [p for p in self.points() if point_key(p) not in done]
+            for line, row in records.rows:
+                try:
+                    done.add(point_key(row[g.name] for g in self.grids))
+                except ValueError:
+                    values = ", ".join(f"{g.name} = {row[g.name]!r}" for g in self.grids)
+                    raise ModelError(
+                        f"line {line}: expected numbers in the grid columns, got {values}",
+                        (),
+                        self.out,
+                    ) from None
+        return [p for p in self.points() if point_key(p) not in done], bool(header)
 
     def run(
         self,
@@ -350,6 +566,10 @@ class Sweep:
     ) -> tuple[int, int]:
         """Run the pending points; return ``(points run now, points in all)``.
 
+        While it runs, the sweep holds the lock of its results file (``OUT.lock``); the rows are
+        appended, and the only bytes ever removed are those of a last row cut short (kept in
+        ``OUT.cut``).
+
         Parameters
         ----------
         jobs : int
@@ -358,31 +578,43 @@ class Sweep:
             The address of a :mod:`dask.distributed` scheduler; overrides ``jobs``.
         progress : callable, optional
             Called with ``(done, total)`` after each point (the sweep command draws a tqdm bar).
+
+        Raises
+        ------
+        ModelError
+            If another sweep is writing the same results file, the scheduler cannot be reached
+            (before anything is written), or as :meth:`pending`.
         """
-        todo = self.pending()
-        total = len(self.points())
-        done = total - len(todo)
-        new = not os.path.exists(self.out) or os.path.getsize(self.out) == 0
-        if new:
-            with open(f"{self.out}.sweep.json", "w") as handle:
-                json.dump(self.description, handle, indent=1)
-        with open(self.out, "a", newline="") as handle:
-            writer = csv.DictWriter(handle, self.columns, extrasaction="ignore")
-            if new:
-                writer.writeheader()
-                handle.flush()
-            synced = time.monotonic()
-            for point, row in self._results(todo, jobs, scheduler):
-                row.update(zip((g.name for g in self.grids), point))
-                writer.writerow({k: _cell(v) for k, v in row.items()})
-                handle.flush()  # a killed sweep keeps every row written
-                if time.monotonic() - synced > 1.0:  # on disk at least every second
+        with _lock(self.out), contextlib.ExitStack() as stack:
+            client = None if scheduler is None else stack.enter_context(_client(scheduler))
+            todo, begun = self._pending(repair=True)
+            total = len(self.points())
+            done = total - len(todo)
+            if not begun:
+                with replace_atomically(self.description_path) as handle:
+                    json.dump(self.description, handle, indent=1)
+            with naming(self.out):
+                handle = open(self.out, "a", encoding="utf-8", newline="")
+            with handle:
+                writer = csv.DictWriter(handle, self.columns, extrasaction="ignore")
+                if not begun:
+                    with naming(self.out):
+                        writer.writeheader()
+                        handle.flush()
+                synced = time.monotonic()
+                for point, row in self._results(todo, jobs, client):
+                    row.update(zip((g.name for g in self.grids), point))
+                    with naming(self.out):
+                        writer.writerow({k: _cell(v) for k, v in row.items()})
+                        handle.flush()  # a killed sweep keeps every row written
+                        if time.monotonic() - synced > 1.0:  # on disk at least every second
+                            os.fsync(handle.fileno())
+                            synced = time.monotonic()
+                    done += 1
+                    if progress is not None:
+                        progress(done, total)
+                with naming(self.out):
                     os.fsync(handle.fileno())
-                    synced = time.monotonic()
-                done += 1
-                if progress is not None:
-                    progress(done, total)
-            os.fsync(handle.fileno())
         return len(todo), total
 
     def _batch(self, points: Sequence[tuple[float, ...]]) -> tuple:
@@ -397,9 +629,9 @@ class Sweep:
         size = max(1, min(self.batch_size, math.ceil(len(todo) / (8 * workers))))
         return [list(todo[i : i + size]) for i in range(0, len(todo), size)]
 
-    def _results(self, todo, jobs: int, scheduler: str | None):
-        if scheduler is not None:
-            yield from self._dask(todo, scheduler)
+    def _results(self, todo, jobs: int, client):
+        if client is not None:
+            yield from self._dask(todo, client)
         elif jobs <= 1:
             for point in todo:
                 yield point, run_points(*self._batch([point]))[0]
@@ -411,22 +643,41 @@ class Sweep:
                 for future in as_completed(futures):
                     yield from zip(futures[future], future.result())
 
-    def _dask(self, todo, scheduler: str):
-        try:
-            from distributed import Client
-            from distributed import as_completed as dask_completed
-        except ImportError:
-            raise ModelError(
-                "--scheduler needs dask.distributed: pip install 'hybridrill[dask]'"
-            ) from None
-        with Client(scheduler) as client:
-            workers = max(1, sum(client.nthreads().values()))
-            futures = {
-                client.submit(run_points, *self._batch(b), pure=False): b
-                for b in self.batches(todo, workers)
-            }
-            for future in dask_completed(futures):
-                yield from zip(futures[future], future.result())
+    def _dask(self, todo, client):
+        from distributed import as_completed as dask_completed
+
+        workers = max(1, sum(client.nthreads().values()))
+        futures = {
+            client.submit(run_points, *self._batch(b), pure=False): b
+            for b in self.batches(todo, workers)
+        }
+        for future in dask_completed(futures):
+            yield from zip(futures[future], future.result())
+
+
+def _client(scheduler: str):
+    """A :class:`distributed.Client` of the scheduler at ``scheduler``.
+
+    Raises
+    ------
+    ModelError
+        If dask.distributed is not installed, or the address is not one or cannot be reached
+        (within dask's connect timeout, ``distributed.comm.timeouts.connect``).
+    """
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ModelError(
+            "--scheduler needs dask.distributed: pip install 'hybridrill[dask]'"
+        ) from None
+    try:
+        return Client(scheduler)
+    except (OSError, ValueError, TypeError) as exc:
+        reason = str(exc) or type(exc).__name__
+        raise ModelError(
+            f"--scheduler {scheduler!r}: cannot connect to a dask scheduler there ({reason}); "
+            "expected the address of a running scheduler, such as tcp://HOST:8786"
+        ) from None
 
 
 def _cell(value: object) -> object:
