@@ -3,11 +3,15 @@ files that cannot be written, pictures matplotlib cannot draw, schedulers that a
 and two runs writing one ``--csv`` file. Every case ends in exit code 2 and one line of
 hybridrill's own words naming the file (and the key), never a traceback."""
 
+import copy
 import errno
+import json
 import os
 
 import pytest
 from conftest import EXAMPLES
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import hybridrill.io.files
 from hybridrill import load_model
@@ -44,6 +48,89 @@ def document():
 
     model = load_model(THERMOSTAT)
     return run_document(model.name, model.simulate(t_end=5.0, backend="scipy"))
+
+
+# -- analyze: malformed saved runs ---------------------------------------------------------------
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda d: d["segments"][0].update(t_start=True), "segments[0].t_start: expected a finite"),
+        (lambda d: d.update(segments=[]), "segments: expected an array of at least one segment"),
+        (lambda d: d.update(segments={"a": 1}), "segments: expected an array of at least one"),
+        (
+            lambda d: d["segments"][1]["mode"].update(main=["on"]),
+            "segments[1].mode.main: expected a mode name, got an array",
+        ),
+        (lambda d: d.update(metrics=[1, 2]), "metrics: expected an object, got an array"),
+        (lambda d: d.update(status={"a": 1}), "status: expected a string, got an object"),
+        (
+            lambda d: d["segments"][2].update(mode={"other": "on"}),
+            "segments[2].mode: expected the components of segments[0] (main), got other",
+        ),
+        (lambda d: d["segments"][0].update(t_end=-1.0), "segments[0].t_end: expected t_end >="),
+        (lambda d: d["segments"][0].update(mode={}), "segments[0].mode: expected an object of"),
+    ],
+)
+def test_analyze_names_the_key_at_fault(tmp_path, capsys, document, edit, message):
+    broken = copy.deepcopy(document)
+    edit(broken)
+    path = tmp_path / "run.json"
+    path.write_text(json.dumps(broken))
+    for args in ([str(path)], [str(path), "--json"], [str(path), str(path)]):
+        line = refused(capsys, message, "analyze", *args)
+        assert line.startswith(f"hybridrill: error: {path}: ")
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"[" * 100_000, "not a JSON document: nested too deeply to read"),
+        (b'{"segments": "\xff\xfe"}', "not a JSON document: byte 14 is not UTF-8 text"),
+        (b"1" * 5000, "not a JSON document: Exceeds the limit"),
+        (b"[1, 2]", "not a result of `hybridrill run --json` (no segments)"),
+    ],
+)
+def test_analyze_of_what_is_not_json(tmp_path, capsys, content, message):
+    path = tmp_path / "run.json"
+    path.write_bytes(content)
+    assert refused(capsys, message, "analyze", str(path)).startswith(f"hybridrill: error: {path}: ")
+
+
+JSON = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=4),
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=8), inner),
+    max_leaves=6,
+)
+
+
+def _places(value, where=()):
+    """Every place in a JSON value, as the keys from its top."""
+    yield where
+    if isinstance(value, (dict, list)):
+        items = value.items() if isinstance(value, dict) else enumerate(value)
+        for key, inner in items:
+            yield from _places(inner, (*where, key))
+
+
+@settings(max_examples=150, deadline=None)
+@given(data=st.data())
+def test_analyze_of_a_mutated_run_exits_0_or_2(tmp_path_factory, document, data):
+    """Any value put anywhere in a saved run: analyzed, or refused in hybridrill's words."""
+    broken = copy.deepcopy(document)
+    places = [p for p in _places(broken) if p]
+    where = data.draw(st.sampled_from(places))
+    parent = broken
+    for key in where[:-1]:
+        parent = parent[key]
+    if data.draw(st.booleans()) and isinstance(parent, dict):
+        del parent[where[-1]]
+    else:
+        parent[where[-1]] = data.draw(JSON)
+    path = tmp_path_factory.mktemp("mutated") / "run.json"
+    path.write_text(json.dumps(broken))
+    for args in ([str(path), "--json"], [str(path), str(path)]):
+        code = main(["analyze", *args])  # anything but ModelError and OSError escapes
+        assert code in (0, 2)
 
 
 # -- run --csv: two runs of one file ------------------------------------------------------------

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 
 from ..errors import ModelFileError
@@ -15,30 +16,94 @@ __all__ = ["load_run_document", "analyze_document", "compare_documents"]
 def load_run_document(path: str | os.PathLike) -> dict:
     """Read a ``hybridrill run --json`` document.
 
+    The document must be a JSON object with ``segments``, a non-empty array of objects each with
+    ``t_start`` and ``t_end`` (finite numbers, ``t_start <= t_end``; ``true`` is not a number)
+    and ``mode`` (an object of component names to mode names, the same components in every
+    segment); ``model`` and ``status``, where present, are strings or ``null``, and ``metrics``
+    an object.
+
     Raises
     ------
     ModelFileError
-        If the file cannot be read or is not such a document.
+        If the file cannot be read, is not UTF-8 JSON (or is nested too deeply to read), or is
+        not such a document; the message names the file and the key at fault.
     """
     name = os.fspath(path)
     try:
-        with open(name) as handle:
+        with open(name, encoding="utf-8") as handle:
             document = json.load(handle)
     except OSError as exc:
         raise ModelFileError(f"cannot read the result: {exc.strerror}", (), name) from None
-    except json.JSONDecodeError as exc:
+    except UnicodeDecodeError as exc:
+        raise ModelFileError(
+            f"not a JSON document: byte {exc.start} is not UTF-8 text", (), name
+        ) from None
+    except RecursionError:
+        raise ModelFileError("not a JSON document: nested too deeply to read", (), name) from None
+    except ValueError as exc:  # json.JSONDecodeError, or an integer of too many digits
         raise ModelFileError(f"not a JSON document: {exc}", (), name) from None
-    if not isinstance(document, dict) or not isinstance(document.get("segments"), list):
-        raise ModelFileError("not a result of `hybridrill run --json` (no segments)", (), name)
-    for i, segment in enumerate(document["segments"]):
-        if not (
-            isinstance(segment, dict)
-            and isinstance(segment.get("mode"), dict)
-            and isinstance(segment.get("t_start"), (int, float))
-            and isinstance(segment.get("t_end"), (int, float))
-        ):
-            raise ModelFileError("expected t_start, t_end and mode", (f"segments[{i}]",), name)
+    _check_document(document, name)
     return document
+
+
+def _kind(value: object) -> str:
+    """What a JSON value is, for a message."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    kinds = {dict: "an object", list: "an array", str: "a string", int: "a number"}
+    return kinds.get(type(value), "a number")
+
+
+def _number(value: object) -> bool:
+    """A finite JSON number (not ``true`` or ``false``)."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _check_document(document: object, name: str) -> None:
+    """Raise a :class:`ModelFileError` naming the key at fault unless ``document`` is a run
+    document (:func:`load_run_document`)."""
+
+    def fault(message: str, *key: str) -> ModelFileError:
+        return ModelFileError(message, key, name)
+
+    if not isinstance(document, dict) or "segments" not in document:
+        raise fault("not a result of `hybridrill run --json` (no segments)")
+    segments = document["segments"]
+    if not isinstance(segments, list) or not segments:
+        got = "an empty array" if segments == [] else _kind(segments)
+        raise fault(f"expected an array of at least one segment, got {got}", "segments")
+    for key in ("model", "status"):
+        if document.get(key) is not None and not isinstance(document[key], str):
+            raise fault(f"expected a string, got {_kind(document[key])}", key)
+    if not isinstance(document.get("metrics", {}), dict):
+        raise fault(f"expected an object, got {_kind(document['metrics'])}", "metrics")
+    components: list[str] | None = None
+    for i, segment in enumerate(segments):
+        where = f"segments[{i}]"
+        if not isinstance(segment, dict) or not {"t_start", "t_end", "mode"} <= set(segment):
+            raise fault("expected t_start, t_end and mode", where)
+        for key in ("t_start", "t_end"):
+            if not _number(segment[key]):
+                raise fault(f"expected a finite number, got {_kind(segment[key])}", where, key)
+        if segment["t_end"] < segment["t_start"]:
+            raise fault("expected t_end >= t_start", where, "t_end")
+        mode = segment["mode"]
+        if not isinstance(mode, dict) or not mode:
+            raise fault(f"expected an object of component modes, got {_kind(mode)}", where, "mode")
+        for component, value in mode.items():
+            if not isinstance(value, str):
+                raise fault(f"expected a mode name, got {_kind(value)}", where, "mode", component)
+        if components is None:
+            components = list(mode)
+        elif sorted(mode) != sorted(components):
+            raise fault(
+                f"expected the components of segments[0] ({', '.join(components)}), got "
+                f"{', '.join(mode)}",
+                where,
+                "mode",
+            )
 
 
 def _phases(document: dict, component: str) -> list[Phase]:
