@@ -222,8 +222,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ModelError as exc:
         print(f"hybridrill: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except OSError as exc:
-        print(f"hybridrill: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+    except OSError as exc:  # the file's name, else the command's (never ": None")
+        what = exc.filename if exc.filename is not None else f"hybridrill {args.command}"
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        print(f"hybridrill: error: {what}: {reason}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 
@@ -381,7 +383,7 @@ def _analyze(args) -> int:
 def _export(args) -> int:
     text = export(load_model(args.model), args.format)
     if args.out:
-        with open(args.out, "w", encoding="utf-8") as handle:
+        with naming(args.out), open(args.out, "w", encoding="utf-8") as handle:
             handle.write(text)
         print(f"wrote {args.out}")
     else:
@@ -390,8 +392,9 @@ def _export(args) -> int:
 
 
 def _plot(args) -> int:
-    from .plotting import plot_run
+    from .plotting import check_picture_path, plot_run
 
+    check_picture_path(args.out)
     model = load_model(args.model)
     code = EXIT_OK
     try:
@@ -401,7 +404,8 @@ def _plot(args) -> int:
         print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
     if not result.trajectory.pieces:
         raise ModelError("the run stopped at its start: there is nothing to draw")
-    plot_run(model, result, args.out)
+    with naming(args.out):
+        plot_run(model, result, args.out)
     print(f"wrote {args.out}")
     return code
 
@@ -414,6 +418,10 @@ def _sweep(args) -> int:
     model = load_model(args.model)
     if args.jobs < 1:
         raise ModelError("--jobs must be at least 1")
+    if args.plot:
+        from .plotting import check_picture_path
+
+        check_picture_path(args.plot, "--plot")
     sweep = Sweep(
         args.model,
         [parse_grid(g) for g in args.grid],

@@ -33,7 +33,40 @@ __all__ = [
     "plot_panels",
     "plot_run",
     "stability_map",
+    "check_picture_path",
 ]
+
+
+def check_picture_path(path: str | os.PathLike, option: str = "--out") -> None:
+    """Refuse a picture file name whose ending matplotlib cannot write, before any work.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The picture to write (``run.png``, ``map.pdf``, ...).
+    option : str
+        The option that gave it, for the message.
+
+    Raises
+    ------
+    ModelError
+        If the name does not end in a format matplotlib writes (``.png``, ``.pdf``, ``.svg``,
+        ...); without an ending matplotlib would write another file than the one named.
+    """
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    from .errors import ModelError
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    ending = os.path.splitext(os.fspath(path))[1]
+    if ending[1:].lower() not in formats:
+        what = f"a {ending} picture" if ending else "a picture without a file ending"
+        known = ", ".join(f".{f}" for f in sorted(formats))
+        raise ModelError(
+            f"{option} {os.fspath(path)}: cannot write {what}; expected a name ending in one "
+            f"of {known}"
+        )
+
 
 MODE_COLOURS: Mapping[str, str] = {
     "stick": "#d62728",

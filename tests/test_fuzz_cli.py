@@ -133,6 +133,84 @@ def test_analyze_of_a_mutated_run_exits_0_or_2(tmp_path_factory, document, data)
         assert code in (0, 2)
 
 
+# -- pictures, schedulers, files that cannot be written -------------------------------------------
+def test_plot_to_a_format_matplotlib_cannot_write(tmp_path, capsys):
+    for name in ("x.txt", "x"):
+        out = tmp_path / name
+        line = refused(
+            capsys, f"--out {out}: cannot write a", "plot", THERMOSTAT, "--out", str(out)
+        )
+        assert "expected a name ending in one of" in line and ".png" in line
+        assert not out.exists()
+    csv = tmp_path / "r.csv"
+    refused(
+        capsys,
+        "--plot map.txt: cannot write a .txt picture",
+        *("sweep", THERMOSTAT, "--grid", "q=10:12:2", "--out", str(csv), "--plot", "map.txt"),
+    )
+    assert not csv.exists()  # refused before the sweep began
+
+
+@pytest.mark.parametrize(
+    "address, message",
+    [
+        ("not a url", "missing port number"),
+        ("tcp://127.0.0.1:9", "Timed out trying to connect"),
+    ],
+)
+def test_a_scheduler_that_is_not_there(tmp_path, capsys, address, message):
+    dask = pytest.importorskip("dask")
+    pytest.importorskip("distributed")
+    out = tmp_path / "r.csv"
+    args = ["sweep", THERMOSTAT, "--grid", "q=10:12:2", "--t-end", "1", "--out", str(out)]
+    with dask.config.set({"distributed.comm.timeouts.connect": "0.2s"}):
+        line = refused(
+            capsys, f"--scheduler {address!r}: cannot connect", *args, "--scheduler", address
+        )
+    assert message in line
+    assert not out.exists()  # nothing written before the scheduler answered
+
+
+def test_an_error_without_a_file_name_names_the_file_written(tmp_path, capsys, monkeypatch):
+    real_open = open
+
+    class Full:
+        """A file whose writes fail as on a full disk (an OSError naming no file)."""
+
+        def __init__(self, handle):
+            self.handle = handle
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.handle.close()
+
+        def write(self, text):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    def full_open(path, mode="r", *args, **kwargs):
+        handle = real_open(path, mode, *args, **kwargs)
+        return Full(handle) if "w" in mode and str(path).endswith(".dot") else handle
+
+    monkeypatch.setattr("builtins.open", full_open)
+    out = tmp_path / "m.dot"
+    line = refused(capsys, "", "export", THERMOSTAT, "--format", "dot", "--out", str(out))
+    assert line == f"hybridrill: error: {out}: No space left on device"
+
+
+def test_an_os_error_of_no_file_names_the_command(capsys, monkeypatch):
+    def unreachable(path):  # as a socket's timeout: an OSError with no file and no strerror
+        raise TimeoutError("Timed out trying to connect to tcp://10.0.0.1:8786 after 30 s")
+
+    monkeypatch.setattr("hybridrill.cli.load_model", unreachable)
+    line = refused(capsys, "", "check", THERMOSTAT)
+    assert line == (
+        "hybridrill: error: hybridrill check: Timed out trying to connect to tcp://10.0.0.1:8786 "
+        "after 30 s"
+    )
+
+
 # -- run --csv: two runs of one file ------------------------------------------------------------
 def test_two_runs_writing_one_csv_never_share_a_temporary_file(tmp_path, monkeypatch):
     model = load_model(THERMOSTAT)
