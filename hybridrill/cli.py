@@ -39,6 +39,7 @@ from .analysis import (
 )
 from .errors import ModelError, SimulationStopped
 from .io.exports import FORMATS, export
+from .io.files import naming
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
 from .options import BACKENDS, METHODS, SOLVERS
@@ -221,8 +222,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ModelError as exc:
         print(f"hybridrill: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except OSError as exc:
-        print(f"hybridrill: error: {exc.filename or ''}: {exc.strerror}", file=sys.stderr)
+    except OSError as exc:  # the file's name, else the command's (never ": None")
+        what = exc.filename if exc.filename is not None else f"hybridrill {args.command}"
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        print(f"hybridrill: error: {what}: {reason}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 
@@ -395,7 +398,7 @@ def _analyze(args) -> int:
 def _export(args) -> int:
     text = export(load_model(args.model), args.format)
     if args.out:
-        with open(args.out, "w", encoding="utf-8") as handle:
+        with naming(args.out), open(args.out, "w", encoding="utf-8") as handle:
             handle.write(text)
         print(f"wrote {args.out}")
     else:
@@ -404,8 +407,9 @@ def _export(args) -> int:
 
 
 def _plot(args) -> int:
-    from .plotting import plot_run
+    from .plotting import check_picture_path, plot_run
 
+    check_picture_path(args.out)
     model = _load(args)
     code = EXIT_OK
     try:
@@ -415,7 +419,8 @@ def _plot(args) -> int:
         print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
     if not result.trajectory.pieces:
         raise ModelError("the run stopped at its start: there is nothing to draw")
-    plot_run(model, result, args.out)
+    with naming(args.out):
+        plot_run(model, result, args.out)
     print(f"wrote {args.out}")
     return code
 
@@ -428,6 +433,10 @@ def _sweep(args) -> int:
     model = _load(args)
     if args.jobs < 1:
         raise ModelError("--jobs must be at least 1")
+    if args.plot:
+        from .plotting import check_picture_path
+
+        check_picture_path(args.plot, "--plot")
     sweep = Sweep(
         args.model,
         [parse_grid(g) for g in args.grid],
@@ -438,14 +447,16 @@ def _sweep(args) -> int:
         settings={"backend": args.backend} if args.backend else {},
     )
     pending, total = len(sweep.pending()), len(sweep.points())
-    with tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr) as bar:
+    bar = tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr, delay=0.5)
+    with bar:  # shown after half a second: an error at the start (a lock, a scheduler) is one line
         ran, _ = sweep.run(args.jobs, args.scheduler, lambda done, _: bar.update(1))
     print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
     if args.plot:
         from .plotting import stability_map
 
         try:
-            stability_map(args.out, args.plot, model=model, parameters=sweep.fixed)
+            with naming(args.plot):
+                stability_map(args.out, args.plot, model=model, parameters=sweep.fixed)
         except ValueError as exc:
             raise ModelError(f"--plot: {exc}") from None
         print(f"wrote {args.plot}")
