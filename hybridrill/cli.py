@@ -14,7 +14,7 @@
     hybridrill sweep MODEL.toml --grid NAME=A:B:N [--grid ...] [--set NAME=VALUE]... [--t-end T]
                      [--window T0:T1] [--jobs N] [--scheduler ADDRESS]
                      [--backend scipy|compiled] --out results.csv [--plot map.png]
-    hybridrill reproduce [--out DIR]
+    hybridrill reproduce [navarro2004|aarsnes2018] [--out DIR]
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
 early (Zeno behaviour, chattering, solver failure; what was computed is still printed/written).
@@ -203,9 +203,22 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.set_defaults(handler=_sweep)
 
     reproduce = commands.add_parser(
-        "reproduce", help="reproduce every case and figure of Navarro-Lopez & Suarez (2004)"
+        "reproduce",
+        help="reproduce a paper: every case and figure of Navarro-Lopez & Suarez (2004), or "
+        "the field string of Aarsnes & Shor (2018)",
     )
-    reproduce.add_argument("--out", default="figures", help="output folder (default: figures)")
+    reproduce.add_argument(
+        "paper",
+        nargs="?",
+        choices=("navarro2004", "aarsnes2018"),
+        default="navarro2004",
+        help="which paper (default: navarro2004; aarsnes2018 takes some 10 minutes on 2 cores)",
+    )
+    reproduce.add_argument(
+        "--out",
+        help="output folder (default: figures for navarro2004, figures/aarsnes2018 for "
+        "aarsnes2018)",
+    )
     reproduce.set_defaults(handler=_reproduce)
     return parser
 
@@ -464,9 +477,15 @@ def _sweep(args) -> int:
 
 
 def _reproduce(args) -> int:
+    if args.paper == "aarsnes2018":
+        from .aarsnes2018 import reproduce as field
+
+        out = args.out or os.path.join("figures", "aarsnes2018")
+        field(out, lambda line: print(line, flush=True))
+        return EXIT_OK
     from .paper import reproduce  # matplotlib is imported only for this command
 
-    runs = reproduce(args.out)
+    runs = reproduce(args.out or "figures")
     agree = sum(run.agrees for run in runs.values())
     details = [text for run in runs.values() for text, ok in run.checks[1:] if not ok]
     print(f"{agree} of {len(runs)} cases agree with the paper on stick-slip")

@@ -22,7 +22,7 @@ LAYERS = (
     ("engine", ("engine", "guards")),
     ("run", ("simulate", "result", "trace", "signals")),
     ("analysis", ("analysis", "stability", "model", "testing")),
-    ("io", ("io", "sweep", "paper", "plotting", "cli", "__main__", "")),
+    ("io", ("io", "sweep", "paper", "aarsnes2018", "plotting", "cli", "__main__", "")),
 )
 """The layers, bottom first: each a name and the module prefixes in it (the longest prefix
 decides: ``guards.surfaces`` is symbolic, the rest of ``guards`` is the engine's; ``""`` is the
