@@ -23,7 +23,7 @@ from __future__ import annotations
 import csv
 import os
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import resources
 from typing import Any
 
@@ -46,12 +46,12 @@ __all__ = [
     "period_estimate",
     "minimum_torque_estimate",
     "reproduce",
-    "WINDOW",
+    "T_END",
 ]
 
 MODEL_FILE = "aarsnes2018.toml"
-WINDOW = (30.0, 60.0)
-"""The window of the metrics: the second half of the paper's 60 s runs."""
+T_END = 60.0
+"""The paper's runs: 60 s from rest; the metrics over their second half."""
 
 
 def load_field_model(**parameters: float) -> Model:
@@ -72,11 +72,15 @@ class FieldRun:
     metrics: Mapping[str, Any]
 
 
-def run_field(label: str, structure: Mapping[str, float], **parameters: float) -> FieldRun:
-    """Run the synthetic case with ``structure`` (``cells``, ``MD``) and ``parameters``."""
+def run_field(
+    label: str, structure: Mapping[str, float], t_end: float = T_END, **parameters: float
+) -> FieldRun:
+    """Run the synthetic case with ``structure`` (``cells``, ``MD``) and ``parameters`` for
+    ``t_end`` from rest; its metrics over the second half."""
     model = load_field_model(**structure)
-    result = model.simulate(parameters=parameters)
-    return FieldRun(label, parameters, model, result, model_metrics(model, result, WINDOW))
+    result = model.simulate(parameters=parameters, t_end=t_end)
+    metrics = model_metrics(model, result, (t_end / 2, t_end))
+    return FieldRun(label, parameters, model, result, metrics)
 
 
 def soft_gains(geometry: StringGeometry) -> dict[str, float]:
@@ -115,13 +119,12 @@ def minimum_torque_estimate(geometry: StringGeometry, mu: float, f_rat: float) -
 
 
 def _map(
-    path: str, out: str, grids, fixed: Mapping[str, float], jobs: int, progress
+    path: str, out: str, grids, fixed: Mapping[str, float], jobs: int, progress, t_end: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     from .sweep import Grid, Sweep, read_rows
 
-    sweep = Sweep(
-        path, [Grid(n, tuple(v)) for n, v in grids], out, fixed=dict(fixed), window=WINDOW
-    )
+    axes = [Grid(n, tuple(v)) for n, v in grids]
+    sweep = Sweep(path, axes, out, fixed=dict(fixed), t_end=t_end, window=(t_end / 2, t_end))
     total = len(sweep.points())
     sweep.run(
         jobs,
@@ -131,10 +134,13 @@ def _map(
     _, rows = read_rows(out)
     (n0, v0), (n1, v1) = grids
     classes = np.full((len(v0), len(v1)), "unfinished", dtype=object)
+    stuck = np.full((len(v0), len(v1)), np.nan)
     for row in rows:
         i, j = v0.index(float(row[n0])), v1.index(float(row[n1]))
         classes[i, j] = row.get("classification") or "unfinished"
-    return np.array(v0), np.array(v1), classes
+        if row.get("stick_fraction"):
+            stuck[i, j] = float(row["stick_fraction"])
+    return np.array(v0), np.array(v1), classes, stuck
 
 
 def reproduce(
@@ -147,6 +153,7 @@ def reproduce(
     map_rpm: Sequence[float] = (10.0, 20.0, 30.0, 40.0, 50.0, 60.0),
     map_f_rat: Sequence[float] = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0),
     jobs: int = 2,
+    t_end: float = T_END,
 ) -> dict[str, FieldRun]:
     """Run the synthetic case, draw every figure into ``out`` and write the table.
 
@@ -161,18 +168,28 @@ def reproduce(
         The maps' grid.
     jobs : int
         Worker processes of the maps' sweeps.
+    t_end : float
+        Every run's length (the metrics over its second half): the paper's 60 s.
 
     Returns
     -------
     dict of str to FieldRun
     """
-    from .plotting_field import plot_class_maps, plot_profiles, plot_space_time, plot_startup
+    from .plotting_field import plot_profiles, plot_space_time, plot_startup, plot_stick_maps
 
     os.makedirs(out, exist_ok=True)
     runs: dict[str, FieldRun] = {}
+    done: dict[tuple, FieldRun] = {}  # a setting that two figures share runs once
 
     def run(label: str, structure, **parameters) -> FieldRun:
-        runs[label] = r = run_field(label, structure, **parameters)
+        key = (
+            tuple(sorted(structure.items())),
+            tuple(sorted({**FIELD_DEFAULTS, **parameters}.items())),
+        )
+        if key in done:
+            runs[label] = replace(done[key], label=label)
+            return runs[label]
+        runs[label] = done[key] = r = run_field(label, structure, t_end, **parameters)
         m = r.metrics
         progress(
             f"{label}: {r.result.status}, simulated in {r.result.timing['simulate_s']:.1f} s; "
@@ -215,7 +232,7 @@ def reproduce(
         base.result,
         layout,
         figures["space_time"],
-        window=(0.0, 60.0),
+        window=(0.0, t_end),
         title="Speed along the string at 20 rpm; stuck cells black",
     )
     progress("wrote " + ", ".join(figures[k] for k in ("startup", "profiles", "space_time")))
@@ -227,7 +244,7 @@ def reproduce(
         run(f"f_rat {f_rat:g}", trend, rpm=20.0, f_rat=f_rat)
     for rpm in (10.0, 20.0, 40.0, 60.0):
         run(f"rpm {rpm:g} ({trend_cells} cells)", trend, rpm=rpm)
-    _plot_trends(runs, geometry, figures["trends"], trend_cells)
+    _plot_trends(runs, geometry, figures["trends"], trend_cells, t_end)
     progress(f"wrote {figures['trends']}")
 
     path = str(resources.files("hybridrill.models").joinpath(MODEL_FILE))
@@ -240,14 +257,17 @@ def reproduce(
         label = name.format(**fixed) if "{" in name else name
         csv_path = os.path.join(out, "map_stiff.csv" if "stiff" in name else "map_soft.csv")
         progress(f"map of the {label} controller, {len(map_rpm) * len(map_f_rat)} points")
-        rpm_values, f_values, classes = _map(path, csv_path, grids, fixed, jobs, progress)
-        maps.append((label, classes))
-    plot_class_maps(
+        rpm_values, f_values, classes, stuck = _map(
+            path, csv_path, grids, fixed, jobs, progress, t_end
+        )
+        maps.append((label, classes, stuck))
+    plot_stick_maps(
         maps,
         rpm_values,
         f_values,
         figures["map"],
-        title=f"Stick-slip of the string off bottom ({map_cells} cells, window 30-60 s)",
+        title=f"Stick-slip of the string off bottom ({map_cells} cells, window "
+        f"{t_end / 2:g}-{t_end:g} s)",
     )
     progress(f"wrote {figures['map']}")
     table = _write_table(
@@ -257,7 +277,9 @@ def reproduce(
     return runs
 
 
-def _plot_trends(runs: Mapping[str, FieldRun], geometry: StringGeometry, path: str, cells: int):
+def _plot_trends(
+    runs: Mapping[str, FieldRun], geometry: StringGeometry, path: str, cells: int, t_end: float
+):
     import matplotlib.pyplot as plt
 
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(12.0, 3.8))
@@ -286,7 +308,7 @@ def _plot_trends(runs: Mapping[str, FieldRun], geometry: StringGeometry, path: s
         label="τ_max(1 − 2(1 − f_rat))",
     )
     b.set_xlabel("f_rat")
-    b.set_ylabel("Surface torque, 30-60 s (kN·m)")
+    b.set_ylabel(f"Surface torque, {t_end / 2:g}-{t_end:g} s (kN·m)")
     b.legend(fontsize=7)
     rpms = [10.0, 20.0, 40.0, 60.0]
     periods = [runs[f"rpm {r:g} ({cells} cells)"].metrics["period"] for r in rpms]
@@ -339,16 +361,19 @@ def _write_table(runs, geometry, path, maps, map_rpm, map_f_rat) -> str:
             + " | ".join(cells)
             + f" | {_number(estimate)} | {run.result.timing['simulate_s']:.1f} |"
         )
-    for label, classes in maps:
+    for label, classes, stuck in maps:
         lines += [
             "",
             f"## Map: {label}",
+            "",
+            "Each cell: the class of the run, and the bit's stick fraction over the window.",
             "",
             "| rpm \\ f_rat | " + " | ".join(f"{f:g}" for f in map_f_rat) + " |",
             "|---" * (len(map_f_rat) + 1) + "|",
         ]
         for i, rpm in enumerate(map_rpm):
-            lines.append(f"| {rpm:g} | " + " | ".join(str(c) for c in classes[i]) + " |")
+            cells = (f"{c} ({f:.2f})" for c, f in zip(classes[i], stuck[i]))
+            lines.append(f"| {rpm:g} | " + " | ".join(cells) + " |")
     with open(path, "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines) + "\n")
     with open(path.replace(".md", ".csv"), "w", newline="", encoding="utf-8") as handle:

@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 
 from .analysis.field import stuck_mask  # noqa: E402
 from .components.field import StringLayout  # noqa: E402
-from .plotting import CLASS_COLOURS, MODE_COLOURS  # noqa: E402
+from .plotting import MODE_COLOURS  # noqa: E402
 from .result import Result  # noqa: E402
 from .signals import stored_rows, stored_signals  # noqa: E402
 
@@ -26,7 +26,8 @@ __all__ = [
     "plot_startup",
     "plot_profiles",
     "plot_space_time",
-    "plot_class_maps",
+    "plot_stick_maps",
+    "SHORT_CLASSES",
     "MAX_MAP_TIMES",
 ]
 
@@ -160,32 +161,54 @@ def plot_space_time(
     _save(fig, path)
 
 
-def plot_class_maps(
-    maps: Sequence[tuple[str, np.ndarray]],
+SHORT_CLASSES: Mapping[str, str] = {
+    "steady_slip": "–",
+    "stick_slip": "SS",
+    "stuck": "X",
+    "irregular": "irr",
+    "unfinished": "?",
+}
+"""How a map marks each class in its cells."""
+
+
+def plot_stick_maps(
+    maps: Sequence[tuple[str, np.ndarray, np.ndarray]],
     rpm: np.ndarray,
     f_rat: np.ndarray,
     path: str | os.PathLike,
     *,
     title: str = "",
 ) -> None:
-    """Classification maps side by side: ``(label, classes)``, ``classes[i, j]`` the class of
-    ``rpm[i]`` and ``f_rat[j]``."""
-    fig, axes = plt.subplots(1, len(maps), figsize=(4.6 * len(maps), 4.0), squeeze=False)
-    names = list(CLASS_COLOURS)
-    cmap = matplotlib.colors.ListedColormap([CLASS_COLOURS[n] for n in names])
-    for ax, (label, classes) in zip(axes[0], maps):
-        codes = np.vectorize(names.index)(classes)
-        ax.pcolormesh(
-            _edges(f_rat), _edges(rpm), codes, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5
-        )
+    """Maps side by side, one per ``(label, classes, stick_fraction)``: the bit's stick
+    fraction in colour (0: no stick-slip), each cell marked with its class
+    (:data:`SHORT_CLASSES`); ``[i, j]`` is ``rpm[i]``, ``f_rat[j]``."""
+    fig, axes = plt.subplots(
+        1, len(maps), figsize=(4.8 * len(maps) + 1.0, 4.4), squeeze=False, layout="constrained"
+    )
+    image = None
+    for ax, (label, classes, stuck) in zip(axes[0], maps):
+        image = ax.pcolormesh(_edges(f_rat), _edges(rpm), stuck, cmap="Reds", vmin=0.0, vmax=1.0)
+        for i, r in enumerate(rpm):
+            for j, f in enumerate(f_rat):
+                dark = np.isfinite(stuck[i, j]) and stuck[i, j] > 0.55
+                ax.text(
+                    f,
+                    r,
+                    SHORT_CLASSES.get(classes[i, j], "?"),
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="white" if dark else "black",
+                )
         ax.set_xlabel("f_rat (kinetic / static friction)")
         ax.set_ylabel("Commanded speed (rpm)")
         ax.set_title(label, fontsize=9)
-    handles = [matplotlib.patches.Patch(color=CLASS_COLOURS[n], label=n) for n in names]
-    fig.legend(handles=handles, loc="lower center", ncol=len(names), fontsize=8, frameon=False)
+    if image is not None:
+        fig.colorbar(image, ax=list(axes[0]), label="Bit stick fraction")
+    legend = ", ".join(f"{mark} {name}" for name, mark in SHORT_CLASSES.items())
+    fig.supxlabel(legend, fontsize=8)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.07, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

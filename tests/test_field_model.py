@@ -250,3 +250,35 @@ def test_the_2004_bit_as_the_bottom_end(tmp_path):
     metrics = model_metrics(model, result, (4.0, 8.0))
     times, values = stored_signals(result, ["bit.omega"], (4.0, 8.0))
     assert metrics["bit_speed_max"] == values["bit.omega"].max()
+
+
+def test_the_reproduction_writes_every_figure_and_table(tmp_path):
+    """``hybridrill reproduce aarsnes2018`` on a small string and short runs: every figure,
+    the maps' results and the table are written; a setting two figures share runs once."""
+    from hybridrill.aarsnes2018 import reproduce
+
+    lines = []
+    runs = reproduce(
+        str(tmp_path),
+        lines.append,
+        cells=24,
+        trend_cells=24,
+        map_cells=24,
+        map_rpm=(20.0, 60.0),
+        map_f_rat=(0.65, 1.0),
+        jobs=1,
+        t_end=12.0,
+    )
+    for name in (
+        "fig5_startup",
+        "fig6_7_profiles",
+        "space_time",
+        "fig9_11_trends",
+        "map_rpm_f_rat",
+    ):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+    table = (tmp_path / "aarsnes2018.md").read_text()
+    assert "| 20 rpm |" in table and "## Map: soft" in table
+    assert runs["mu 0.3"].result is runs["rpm 20 (24 cells)"].result  # run once
+    assert len((tmp_path / "map_stiff.csv").read_text().splitlines()) == 5  # header + 4 points
+    assert any(line.startswith("wrote ") for line in lines)
