@@ -176,6 +176,7 @@ class Layout:
             [k.max_raw if int(k.modes[:, :2].sum()) else 0 for k in kernels],
             inst,
             usrc,
+            [k.copies for k in kernels],
         )
         self.tables = (
             inst,

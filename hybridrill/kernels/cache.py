@@ -130,6 +130,7 @@ class Kernel:
         self.states, self.parameters = module.STATES, module.PARAMETERS
         self.inputs, self.outputs = module.INPUTS, module.OUTPUTS
         self.mode_names, self.sync = module.MODE_NAMES, module.SYNC
+        self.copies: tuple[int, ...] = tuple(module.COPIES)
         n_modes = len(module.MODES)
         self.modes = np.array(module.MODES, dtype=np.int64).reshape(n_modes, 3)
         max_edges = max([len(e) for e in module.EDGES] + [1])

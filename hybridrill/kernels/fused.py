@@ -99,6 +99,10 @@ class Plan:
         Where each group's instances start in ``members`` (and, last, their number).
     inst, usrc : numpy.ndarray
         The layout's instance table and wiring, which an unrolled evaluator has as constants.
+    copies : tuple of int
+        Per output group: the state its output is in every mode (its index among the
+        definition's states), or -1. Its value is then a copy of the state, without a call of
+        the kernel or a gathering of inputs.
     """
 
     outputs: tuple[tuple[int, int], ...]
@@ -108,6 +112,7 @@ class Plan:
     bounds: np.ndarray
     inst: np.ndarray
     usrc: np.ndarray
+    copies: tuple[int, ...] = ()
 
     @property
     def unrolled(self) -> bool:
@@ -121,11 +126,11 @@ class Plan:
         fixed = None
         if self.unrolled:
             fixed = (self.members.tolist(), self.inst.tolist(), self.usrc.tolist())
-        text = repr((tuple(kernels), self.outputs, self.flows, self.raws, fixed))
+        text = repr((tuple(kernels), self.outputs, self.flows, self.raws, self.copies, fixed))
         return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def plan(levels, definition, n_states, n_raw, inst, usrc) -> Plan:
+def plan(levels, definition, n_states, n_raw, inst, usrc, copies=None) -> Plan:
     """The plan of a model.
 
     Parameters
@@ -138,6 +143,8 @@ def plan(levels, definition, n_states, n_raw, inst, usrc) -> Plan:
         Each definition's number of states and of raw event functions.
     inst, usrc : numpy.ndarray
         The layout's instance table and wiring.
+    copies : sequence of sequence of int, optional
+        Per definition and output, the state the output is (:attr:`Plan.copies`), or -1.
     """
     ranked = sorted(levels, key=lambda e: (e[2], definition[e[0]], e[1], e[0]))
     outputs: list[tuple[int, int]] = []
@@ -164,6 +171,7 @@ def plan(levels, definition, n_states, n_raw, inst, usrc) -> Plan:
         np.array(bounds, dtype=np.int64),
         inst,
         usrc,
+        tuple(copies[d][o] if copies is not None else -1 for d, o in outputs),
     )
 
 
@@ -300,7 +308,15 @@ class _Writer:
             if wired and not any(int(p.inst[i, C_YO]) + o in self.wired for i in members):
                 continue
 
-            def body(row, i, d=d, o=o):
+            copy = p.copies[g] if p.copies and what in (abi.OUTPUTS, abi.EXACT_OUTPUTS) else -1
+
+            def body(row, i, d=d, o=o, copy=copy):
+                if copy >= 0:  # a state: copied, no inputs needed
+                    if isinstance(row, int) and wired:
+                        if int(self.plan.inst[row, C_YO]) + o not in self.wired:
+                            return
+                    self.copy(row, a[vectors[0]], copy, a[y], o)
+                    return
                 if isinstance(row, int):
                     if wired and int(self.plan.inst[row, C_YO]) + o not in self.wired:
                         return
@@ -316,6 +332,13 @@ class _Writer:
             self.gather(0, len(self.plan.usrc), a[source], a[target], defaults)
         else:
             self.gather(_I64(0), a["n_u"], a[source], a[target], defaults)
+
+    def copy(self, row, x, k: int, y, o: int) -> None:
+        """``y[yo + o] = x[xo + k]`` for the instance of ``row``."""
+        b = self.b
+        xo, yo = self.column(row, C_XO), self.column(row, C_YO)
+        value = self.at(x, b.add(xo, _I64(k)))
+        b.store(value, b.gep(y, [b.add(yo, _I64(o))]))
 
     def each(self, groups, first, what, j, vectors, out, column) -> None:
         for n, d in enumerate(groups):

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
 
+import sympy as sp
+
 from ..automaton import DIRECTIONS
 from ..symbolic import t as TIME
 from ..symbolic.codegen import Argument, statements
@@ -113,7 +115,8 @@ def kernel_source(d: Definition) -> str:
         direction, priority, whether it has a reset, a condition and a guard, its
         synchronisation label (an index in ``SYNC``, -1 for none), its index among the
         automaton's edges), ``SURFACES`` (per mode, per surface: origin, dynamic, affine,
-        coupled, local) and ``SYNC``.
+        coupled, local), ``SYNC`` and ``COPIES`` (per output, the state it is in every mode, as
+        its index, or -1).
     """
     a = d.automaton
     names: list[Hashable] = list(a.modes)
@@ -140,6 +143,7 @@ def kernel_source(d: Definition) -> str:
         surfaces.append(
             tuple((s.origin, s.dynamic, s.affine, s.coupled, s.local) for s in mode.surface_info)
         )
+    copies = tuple(_copy(d, o) for o in range(len(a.output_names)))
     lines = [
         f'"""hybridrill kernel of the definition {d.key} (generated; do not edit)."""',
         "import math",
@@ -158,6 +162,7 @@ def kernel_source(d: Definition) -> str:
         f"EDGES = {tuple(edges)!r}",
         f"SURFACES = {tuple(surfaces)!r}",
         f"SYNC = {tuple(sync)!r}",
+        f"COPIES = {copies!r}",
         "",
         "",
     ]
@@ -183,3 +188,14 @@ def kernel_source(d: Definition) -> str:
     lines.append("    return")
     lines += ["", f"QUANTITIES = {tuple(sorted(per_quantity))!r}", ""]
     return "\n".join(lines)
+
+
+def _copy(d: Definition, o: int) -> int:
+    """The state that output ``o`` of ``d`` is in every mode (frozen and as written), as its
+    index, or -1: the evaluator then copies it instead of calling the kernel."""
+    first = d.modes[0].outputs[o] if d.modes else None
+    if not (isinstance(first, sp.Symbol) and first in d.x):
+        return -1
+    if any(m.outputs[o] != first or m.exact_outputs[o] != first for m in d.modes):
+        return -1
+    return d.x.index(first)
