@@ -2,22 +2,30 @@
 
 The synthetic case (``hybridrill.components.field_string(synthetic_geometry(2500), cells)``) at
 10, 20 and 60 rpm, on the time-stepping solver (``solver="stepping"``, the step
-``stable_step(geometry, cells)``), against the paper's own scheme written in numba
-(``benchmarks/handwritten_upwind.py``: first-order upwind on the Riemann invariants, the
-inclusion resolved per cell and step), in one process. For each: wall time (after a first run
+``stable_step(geometry, cells, mu=0.3, w_c=1)``, as ``examples/aarsnes2018.toml`` takes it),
+against the paper's own scheme written in numba (``benchmarks/handwritten_upwind.py``:
+first-order upwind on the Riemann invariants, the inclusion resolved per cell and step), in one
+process. For each: wall time (after a first run
 that compiles), the events, and the motor torque's maximum and its range over the second half.
 The event-driven loop is timed on a shorter run of fewer cells (``--events-cells``,
-``--events-t-end``): on the full case it takes an event per mode change of every cell.
+``--events-t-end``): on the full case it takes an event per mode change of every cell. With
+``--against REV`` an earlier version, checked out into a temporary worktree, runs the same
+case in a child process beside each of this version's runs (the same machine, the same noise).
 
     python benchmarks/bench_field.py [--cells 1000] [--t-end 60] [--rpm 10 20 60]
+                                     [--against REV]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import pathlib
 import platform
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -27,7 +35,38 @@ import handwritten_upwind  # noqa: E402
 
 from hybridrill import SimulationStopped, simulate  # noqa: E402
 from hybridrill.components import field_string, synthetic_geometry  # noqa: E402
-from hybridrill.components.field import stable_step  # noqa: E402
+from hybridrill.components.field import FIELD_DEFAULTS, stable_step  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+EARLIER = """
+import json, sys, time
+from hybridrill import simulate
+from hybridrill.components import field_string, synthetic_geometry
+from hybridrill.components.field import stable_step
+cells, rpm, t_end = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
+geometry = synthetic_geometry(2500.0)
+model = field_string(geometry, cells, parameters={"rpm": rpm}).compose()
+dt = stable_step(geometry, cells)
+simulate(model, 0.05, solver="stepping", dt=dt, dense=False)  # compiles
+start = time.perf_counter()
+result = simulate(model, t_end, solver="stepping", dt=dt, dense=False, max_events=10**8)
+print(json.dumps({"wall": time.perf_counter() - start, "events": result.counters.n_events}))
+"""
+"""The case as an earlier version runs it (the API both versions have)."""
+
+
+def run_earlier(source: pathlib.Path, cells: int, rpm: float, t_end: float) -> dict:
+    env = {**os.environ, "PYTHONPATH": str(source)}
+    out = subprocess.run(
+        [sys.executable, "-c", EARLIER, str(cells), str(rpm), str(t_end)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=source,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def motor_torque(model, result) -> np.ndarray:
@@ -63,9 +102,30 @@ def main() -> None:
     parser.add_argument("--rpm", type=float, nargs="+", default=[10.0, 20.0, 60.0])
     parser.add_argument("--events-cells", type=int, default=100)
     parser.add_argument("--events-t-end", type=float, default=10.0)
+    parser.add_argument("--against", metavar="REV", help="an earlier version to run beside")
     args = parser.parse_args()
+    earlier = None
+    if args.against:
+        earlier = pathlib.Path(tempfile.mkdtemp()) / "earlier"
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(earlier), args.against],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+        )
+        print(f"compiling {args.against} (once; cached) ...", file=sys.stderr, flush=True)
+        run_earlier(earlier, args.cells, args.rpm[0], 0.05)
+    try:
+        _measure(args, earlier)
+    finally:
+        if earlier is not None:
+            subprocess.run(["git", "worktree", "remove", "--force", str(earlier)], cwd=ROOT)
+
+
+def _measure(args, earlier) -> None:
     geometry = synthetic_geometry(2500.0)
-    dt = stable_step(geometry, args.cells)
+    friction = {"mu": FIELD_DEFAULTS["mu"], "w_c": FIELD_DEFAULTS["w_c"]}
+    dt = stable_step(geometry, args.cells, **friction)
     print(
         f"machine: {platform.machine()}, Python {platform.python_version()}; the synthetic "
         f"case, {args.cells} cells, {args.t_end:g} s from rest; time-stepping step {dt:.3e} s"
@@ -93,11 +153,21 @@ def main() -> None:
             f"{result.counters.n_events:9d} {summary(result.trajectory.t, tau, args.t_end)}  "
             f"{status}"
         )
+        if earlier is not None:
+            old = run_earlier(earlier, args.cells, rpm, args.t_end)
+            print(
+                f"{args.against[:12] + ', time stepping':28s} {rpm:4.0f} {old['wall']:9.2f} "
+                f"{old['wall'] / upwind:9.1f} {old['events']:9d}  (this version: "
+                f"{old['wall'] / wall:.2f}x faster)"
+            )
     cells, t_end = args.events_cells, args.events_t_end
     print(f"\nthe event-driven loop against time stepping, {cells} cells, {t_end:g} s, 60 rpm:")
     for label, settings in (
         ("hybridrill, events", {}),
-        ("hybridrill, time stepping", {"solver": "stepping", "dt": stable_step(geometry, cells)}),
+        (
+            "hybridrill, time stepping",
+            {"solver": "stepping", "dt": stable_step(geometry, cells, **friction)},
+        ),
     ):
         run_hybridrill(cells, 60.0, 0.05, **settings)  # compiles the model's evaluator
         wall, result, tau, status = run_hybridrill(cells, 60.0, t_end, **settings)

@@ -90,7 +90,7 @@ def lumped(geometry: StringGeometry, cells: int) -> dict[str, np.ndarray]:
     }
 
 
-FRICTION_STEPS = 10
+FRICTION_STEPS = 20
 """Steps of the time-stepping solver in the shortest time a cell's friction stops it."""
 
 
@@ -104,10 +104,11 @@ def stable_step(
     """A step (s) for the time-stepping solver on :func:`field_string` (``geometry``,
     ``cells``): 2.5 over a bound of the chain's highest angular frequency, ``max_i sqrt(2 (k_i +
     k_(i+1))/J_i)`` (Gershgorin), where the classical Runge-Kutta method is stable up to 2.83;
-    given ``mu`` and ``w_c``, also at most :data:`FRICTION_STEPS` steps in the shortest time
+    given ``mu`` and ``w_c``, also :data:`FRICTION_STEPS` steps at least in the shortest time
     the static friction of a cell takes to stop it from the edge of its band,
     ``min_i J_i w_c/(mu F_i)`` (some 25 ms for the synthetic case, whatever the cells: below
-    some 200 cells this is the tighter bound).
+    some 750 cells this is the tighter bound). With 10 steps there, 200 cells at 60 rpm swung
+    down to 874 N m instead of the 1,435 N m that finer steps converge to.
     """
     parts = lumped(geometry, cells)
     k = np.append(parts["k"], 0.0)  # the last cell's lower end is free

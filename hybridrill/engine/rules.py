@@ -405,8 +405,10 @@ def take(run, group, n):
     inst, dedge = fields(mo, "inst dedge")
     F, I, x, m, s = fields(run, "F I x m s")
     t = F[F_T]
-    after = field(mo, "after")
-    after[:] = x
+    after = field(mo, "after")  # the new states of the group's instances (only theirs)
+    for q in range(n):
+        xo, nx = inst[group[q, 0], I_XO], inst[group[q, 0], I_NX]
+        after[xo : xo + nx] = x[xo : xo + nx]
     for q in range(n):
         i, j = group[q, 0], group[q, 1]
         if dedge[inst[i, I_DEF], m[i], j, E_RESET]:
@@ -435,7 +437,9 @@ def take(run, group, n):
         m[i] = target
         field(run, "pending")[i] = 0
         field(run, "entered")[i] = 1
-    x[:] = after
+    for q in range(n):
+        xo, nx = inst[group[q, 0], I_XO], inst[group[q, 0], I_NX]
+        x[xo : xo + nx] = after[xo : xo + nx]
     I[I_INSTANT] += 1
     I[I_TRANS] += n
     I[I_EVENTS] += n

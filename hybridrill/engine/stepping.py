@@ -65,6 +65,7 @@ from .state import (
     I_SEGS,
     I_STEPS,
     I_STOP,
+    I_TRANS,
     P_AFTER,
     P_DONE,
     P_ENTER,
@@ -88,10 +89,12 @@ __all__ = ["advance_stepping"]
 
 
 @hot
-def _rk4(ctx, t, x, h, K, work, out):
-    """One step of the classical Runge-Kutta method from ``(t, x)`` into ``out``."""
+def _rk4(ctx, t, x, h, K, work, out, first):
+    """One step of the classical Runge-Kutta method from ``(t, x)`` into ``out``; ``first``:
+    ``K[0]`` holds the flow at ``(t, x)`` already (the capture after the last step left it)."""
     n = x.size
-    evaluate(ctx, t, x, K[0])
+    if not first:
+        evaluate(ctx, t, x, K[0])
     for i in range(n):
         work[i] = x[i] + 0.5 * h * K[0, i]
     evaluate(ctx, t + 0.5 * h, work, K[1])
@@ -263,7 +266,8 @@ def _capture(run, before, candidates, group, start, room):
     again after its edges); then the branches of every surface at the new state, and the
     edges they put past their surface. Returns the reason to stop, 0, or :data:`RESUME` when
     the transition records are full (call again with ``start = I[I_LOCATED]`` once they are
-    emptied); ``before`` then holds the raw event functions at the new state."""
+    emptied); ``before`` then holds the raw event functions at the new state, and ``run.K[0]``
+    the flow there (the next step's first stage)."""
     mo = run.model
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     F, I, x, s, m = fields(run, "F I x s m")
@@ -271,7 +275,11 @@ def _capture(run, before, candidates, group, start, room):
     tol = field(run, "sf")[SF_TOL]
     value, cond, size_ = fields(mo, "raw cond size")
     moved = np.empty((group.shape[0], 3), dtype=np.int64)
-    outputs(mo, t, x, s, m)
+    first = field(run, "K")[0]
+    ctx = (mo, s, m, None, field(run, "bad"))
+    taken = I[I_TRANS]
+    evaluate(ctx, t, x, first)  # the outputs (and the next step's first stage)
+    I[I_RHS] += 1
     raw(mo, abi.EVENTS, -1, t, x, s, m, value)  # with the step's branches, as it saw them
     for i in range(start, inst.shape[0]):
         d, mode, ro = inst[i, I_DEF], m[i], inst[i, I_RO]
@@ -340,8 +348,10 @@ def _capture(run, before, candidates, group, start, room):
         code = _fire(run, candidates, n, group, moved)
         if code:
             return code
-    if flipped:  # the outputs (and other instances' guards) with the new branches
-        outputs(mo, t, x, s, m)
+    if flipped or I[I_TRANS] != taken:  # the outputs and the flow of the new modes, branches
+        evaluate(ctx, t, x, first)
+        I[I_RHS] += 1
+    if flipped:  # (and other instances' guards) with the new branches
         raw(mo, abi.EVENTS, -1, t, x, s, m, value)
     n_raw = value.size
     for k in range(n_raw):
@@ -370,6 +380,7 @@ def advance_stepping(run):
     group = np.empty((N + 1, 2), dtype=np.int64)
     room = (si[SI_CASCADE] + 2) * si[SI_GROUP]  # the transitions one instance may take
     ctx = (mo, field(run, "s"), field(run, "m"), None, field(run, "bad"))
+    first = False  # whether K[0] holds the flow at the state: not at a call's start
     if I[I_PHASE] == P_ENTER:
         if entry(run):
             return STOPPED
@@ -391,6 +402,7 @@ def advance_stepping(run):
         if code:
             return STOPPED
         I[I_PHASE] = P_SEGMENT
+        first = True
     elif I[I_PHASE] == P_DONE:
         return FINISHED
     steps = 0
@@ -406,8 +418,8 @@ def advance_stepping(run):
         if steps >= si[SI_CHUNK] or I[I_NPT] + 2 > field(run, "pt_t").size:
             return PAUSED
         h = dt if t + 1.5 * dt < t_end else t_end - t  # no sliver of a last step
-        _rk4(ctx, t, x, h, K, work, y_new)
-        I[I_RHS] += 4
+        _rk4(ctx, t, x, h, K, work, y_new, first)
+        I[I_RHS] += 3 if first else 4
         I[I_STEPS] += 1
         steps += 1
         if not math.isnan(field(run, "bad")[0]):
@@ -422,5 +434,6 @@ def advance_stepping(run):
             return PAUSED
         if code:
             return STOPPED
+        first = True  # the capture left the flow at the new state in K[0]
         if I[I_STEPS] % si[SI_STRIDE] == 0:
             _point(run, F[F_T], x)
