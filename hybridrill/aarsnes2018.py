@@ -120,7 +120,9 @@ def minimum_torque_estimate(geometry: StringGeometry, mu: float, f_rat: float) -
 
 def _map(
     path: str, out: str, grids, fixed: Mapping[str, float], jobs: int, progress, t_end: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Run (or resume) the sweep of ``grids`` into ``out``; the axes' values, each point's
+    class and the bit's stick fraction there."""
     from .sweep import Grid, Sweep, read_rows
 
     axes = [Grid(n, tuple(v)) for n, v in grids]
@@ -372,8 +374,8 @@ def _write_table(runs, geometry, path, maps, map_rpm, map_f_rat) -> str:
             "|---" * (len(map_f_rat) + 1) + "|",
         ]
         for i, rpm in enumerate(map_rpm):
-            cells = (f"{c} ({f:.2f})" for c, f in zip(classes[i], stuck[i]))
-            lines.append(f"| {rpm:g} | " + " | ".join(cells) + " |")
+            marks = [f"{c} ({f:.2f})" for c, f in zip(classes[i], stuck[i])]
+            lines.append(f"| {rpm:g} | " + " | ".join(marks) + " |")
     with open(path, "w", encoding="utf-8") as handle:
         handle.write("\n".join(lines) + "\n")
     with open(path.replace(".md", ".csv"), "w", newline="", encoding="utf-8") as handle:
