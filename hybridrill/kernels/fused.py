@@ -10,7 +10,8 @@ more than the arithmetic of most components. So the passes over a whole model
   by level (an output's level is one more than the highest level of the outputs it depends on
   directly, so the outputs of one level are independent), each group one output of one
   definition for a list of instances; then the flows and the raw event functions, one group
-  per definition;
+  per definition; last, the instances whose inputs are gathered once more after all the
+  outputs (those whose inputs the gathering before their own outputs does not leave final);
 * :func:`evaluator` writes the evaluator in LLVM's IR (a loop per group over its instances,
   whose lists are data given at run time), links in the IR of the kernels it calls (kept with
   the kernels, :mod:`hybridrill.kernels.cache`), lets LLVM inline and optimise them, and
@@ -115,10 +116,16 @@ class Plan:
     copies: tuple[int, ...] = ()
 
     @property
+    def gathered(self) -> int:
+        """The group of the instances whose inputs are gathered after every output: the
+        others' inputs were gathered before their last output, after all their drivers."""
+        return len(self.outputs) + len(self.flows) + len(self.raws)
+
+    @property
     def unrolled(self) -> bool:
         """Whether the evaluator names every instance (a small model: its loops unrolled,
         every offset a constant), rather than looping over the lists it is given."""
-        return int(self.bounds[-1]) <= UNROLL
+        return int(self.bounds[self.gathered]) <= UNROLL
 
     def key(self, kernels: Sequence[str]) -> str:
         """The name of the evaluator: the definitions' keys and the groups (and, unrolled,
@@ -163,6 +170,8 @@ def plan(levels, definition, n_states, n_raw, inst, usrc, copies=None) -> Plan:
         bounds.append(len(members))
         members.extend(i for i, di in enumerate(definition) if di == d)
     bounds.append(len(members))
+    members.extend(_gathered_last(levels, definition, inst, usrc, copies))
+    bounds.append(len(members))
     return Plan(
         tuple(outputs),
         tuple(flows),
@@ -173,6 +182,27 @@ def plan(levels, definition, n_states, n_raw, inst, usrc, copies=None) -> Plan:
         usrc,
         tuple(copies[d][o] if copies is not None else -1 for d, o in outputs),
     )
+
+
+def _gathered_last(levels, definition, inst, usrc, copies) -> list[int]:
+    """The instances whose inputs must be gathered after all the outputs: those that have no
+    output gathering its inputs before it in every pass (an output some input reads, not a
+    copy of a state), or whose last such output comes before one of its drivers (a driver
+    of its level or higher). The others' inputs are final once their last output is."""
+    wired = {int(r) for r in np.asarray(usrc).tolist() if r >= 0}
+    level_of = {int(inst[i, C_YO]) + o: level for i, o, level in levels}
+    last: dict[int, int] = {}
+    for i, o, level in levels:
+        copy = copies[definition[i]][o] if copies is not None else -1
+        if copy < 0 and int(inst[i, C_YO]) + o in wired:
+            last[i] = max(last.get(i, -1), level)
+    out = []
+    for i in range(len(definition)):
+        uo, nu = int(inst[i, C_UO]), int(inst[i, C_NU])
+        drivers = [level_of[int(r)] for r in np.asarray(usrc)[uo : uo + nu].tolist() if r >= 0]
+        if nu and (i not in last or any(level >= last[i] for level in drivers)):
+            out.append(i)
+    return out
 
 
 _I64 = ir.IntType(64)
@@ -320,18 +350,21 @@ class _Writer:
                 if isinstance(row, int):
                     if wired and int(self.plan.inst[row, C_YO]) + o not in self.wired:
                         return
-                    uo, nu = (int(self.plan.inst[row, c]) for c in (C_UO, C_NU))
-                    self.gather(uo, uo + nu, a[source], a[target], defaults)
-                else:
-                    uo, nu = self.at(row, _I64(C_UO)), self.at(row, _I64(C_NU))
-                    self.gather(uo, self.b.add(uo, nu), a[source], a[target], defaults)
+                self.inputs_of(row, a[source], a[target], defaults)
                 self.call(d, what, _I64(o), row, i, vectors, y, C_YO, o)
 
             self.group(g, body)
-        if self.plan.unrolled:
-            self.gather(0, len(self.plan.usrc), a[source], a[target], defaults)
+        # the inputs not final yet
+        self.group(p.gathered, lambda row, i: self.inputs_of(row, a[source], a[target], defaults))
+
+    def inputs_of(self, row, source, target, defaults: bool) -> None:
+        """Gather the inputs of the instance of ``row``."""
+        if isinstance(row, int):
+            uo, nu = (int(self.plan.inst[row, c]) for c in (C_UO, C_NU))
+            self.gather(uo, uo + nu, source, target, defaults)
         else:
-            self.gather(_I64(0), a["n_u"], a[source], a[target], defaults)
+            uo, nu = self.at(row, _I64(C_UO)), self.at(row, _I64(C_NU))
+            self.gather(uo, self.b.add(uo, nu), source, target, defaults)
 
     def copy(self, row, x, k: int, y, o: int) -> None:
         """``y[yo + o] = x[xo + k]`` for the instance of ``row``."""
