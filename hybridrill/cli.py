@@ -433,7 +433,12 @@ def _plot(args) -> int:
     if not result.trajectory.pieces:
         raise ModelError("the run stopped at its start: there is nothing to draw")
     with naming(args.out):
-        plot_run(model, result, args.out)
+        if model.string is not None:  # a field string: its own figure
+            from .plotting_field import plot_string_run
+
+            plot_string_run(model, result, args.out)
+        else:
+            plot_run(model, result, args.out)
     print(f"wrote {args.out}")
     return code
 

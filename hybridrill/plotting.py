@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 
 from .analysis import component_phases  # noqa: E402
 from .result import Result  # noqa: E402
-from .signals import signals  # noqa: E402
+from .signals import signals, stored_signals  # noqa: E402
 
 if TYPE_CHECKING:
     from matplotlib.artist import Artist
@@ -335,7 +335,8 @@ def plot_run(model, result: Result, path: str | os.PathLike, *, samples: int = 4
     phase portrait, and write the figure to ``path``.
 
     The signals are the model's ``[outputs]`` (its states if it has none), grouped by physical
-    kind (speeds, torques, ...), one panel per kind. The phase portrait is the bit torque against
+    kind (speeds, torques, ...), one panel per kind, sampled from the dense output (or, for a
+    run that kept none, at the points it stored). The phase portrait is the bit torque against
     the bit speed where the model has them, else the second state against the first.
     """
     names = list(model.outputs) or list(model.automaton.states)
@@ -347,12 +348,16 @@ def plot_run(model, result: Result, path: str | os.PathLike, *, samples: int = 4
             continue  # angles grow without bound: they say little against time
         groups.setdefault(kind, []).append(name)
     shade = "bit" if "bit" in model.automaton.components else None
-    times = np.union1d(np.linspace(result.t_start, result.t_final, samples), result.t)
     if "omega_b" in model.outputs and "T_b" in model.outputs:
         portrait = ("omega_b", "T_b")
     else:
         portrait = tuple(model.automaton.states[:2])
-    values = signals(result, list(dict.fromkeys([*names, *portrait])), times, model.outputs)
+    wanted = list(dict.fromkeys([*names, *portrait]))
+    if result.trajectory.interpolants is None:  # no dense output: the points the run stored
+        times, values = stored_signals(result, wanted, None, model.outputs)
+    else:
+        times = np.union1d(np.linspace(result.t_start, result.t_final, samples), result.t)
+        values = signals(result, wanted, times, model.outputs)
     fig = plt.figure(figsize=(9.0, 2.4 * len(groups) + 4.2))
     grid = fig.add_gridspec(len(groups) + 1, 2, height_ratios=[*[1] * len(groups), 1.4])
     for row, (kind, members) in enumerate(groups.items()):

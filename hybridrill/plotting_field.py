@@ -23,6 +23,7 @@ from .result import Result  # noqa: E402
 from .signals import stored_rows, stored_signals  # noqa: E402
 
 __all__ = [
+    "plot_string_run",
     "plot_startup",
     "plot_profiles",
     "plot_space_time",
@@ -74,6 +75,43 @@ def plot_startup(
     top.legend(fontsize=8, loc="upper right")
     if title:
         top.set_title(title, fontsize=10)
+    _save(fig, path)
+
+
+def plot_string_run(model, result: Result, path: str | os.PathLike) -> None:
+    """``hybridrill plot`` of a model with a ``[string]``: the surface torque, the top-drive
+    and bit speeds (rpm), and the fraction of the string stuck, against time."""
+    from .analysis.field import stuck_fraction
+
+    layout = model.string
+    torque = "tau_m" if "tau_m" in model.outputs else "pipe0.torque"
+    lowest = layout.bottom or layout.last
+    speeds = {"top drive": f"{layout.top}.omega", "bit": f"{lowest}.omega"}
+    times, values = stored_signals(result, [torque, *speeds.values()], None, model.outputs)
+    fig, (a, b, c) = plt.subplots(3, 1, figsize=(8.0, 7.2), sharex=True)
+    a.plot(times, values[torque] / 1e3, lw=0.8)
+    a.axhline(
+        layout.geometry.breakoff_torque(result.parameters.get("mu", 0.0)) / 1e3,
+        ls=":",
+        color="k",
+        lw=0.8,
+        label="break-off torque ∫Fc dx",
+    )
+    a.set_ylabel("Surface torque (kN·m)")
+    a.legend(fontsize=8, loc="upper right")
+    for label, name in speeds.items():
+        b.plot(times, values[name] * RAD_S_TO_RPM, lw=0.8, label=label)
+    b.set_ylabel("Speed (rpm)")
+    b.legend(fontsize=8, loc="upper right")
+    st, fraction = stuck_fraction(result, layout)
+    c.step(np.append(st, result.t_final), np.append(fraction, fraction[-1]), where="post", lw=0.8)
+    c.set_ylabel("Fraction of the string stuck")
+    c.set_xlabel("Time (s)")
+    c.set_xlim(result.t_start, result.t_final)
+    a.set_title(
+        f"{model.name}: {result.status} at t = {result.t_final:g} s, {len(layout.cells)} cells",
+        fontsize=10,
+    )
     _save(fig, path)
 
 

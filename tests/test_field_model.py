@@ -282,3 +282,19 @@ def test_the_reproduction_writes_every_figure_and_table(tmp_path):
     assert runs["mu 0.3"].result is runs["rpm 20 (24 cells)"].result  # run once
     assert len((tmp_path / "map_stiff.csv").read_text().splitlines()) == 5  # header + 4 points
     assert any(line.startswith("wrote ") for line in lines)
+
+
+def test_plot_of_a_field_string_and_of_a_run_without_dense_output(tmp_path, capsys):
+    """``hybridrill plot`` draws a string's surface torque, speeds and stuck fraction from the
+    points the run stored; any other model's figure, from a run that kept no dense output,
+    is drawn from its stored points too."""
+    from hybridrill.plotting import plot_run
+
+    out = tmp_path / "field.png"
+    code = main(["plot", str(AARSNES), "--set", "cells=20", "--t-end", "3", "--out", str(out)])
+    assert code == 0 and out.stat().st_size > 10_000
+    ball = load_model(EXAMPLES / "bouncing_ball.toml")
+    result = ball.simulate(t_end=2.0, solver="stepping", dt=1e-3)
+    assert result.trajectory.interpolants is None
+    plot_run(ball, result, tmp_path / "ball.png")
+    assert (tmp_path / "ball.png").stat().st_size > 10_000
