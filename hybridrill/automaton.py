@@ -41,7 +41,7 @@ from typing import cast
 
 import sympy as sp
 
-from .errors import ModelError
+from .errors import ModelError, did_you_mean
 from .symbolic import (
     canonical_symbols,
     check_expression,
@@ -599,7 +599,9 @@ class HybridAutomaton(Automaton):
 
 
 def _unknown(kind: str, name: object, known: Iterable[str]) -> str:
-    return f"unknown {kind} {name!r}; expected one of: {', '.join(known)}"
+    known = list(known)
+    hint = did_you_mean(name, known) if isinstance(name, str) else ""
+    return f"unknown {kind} {name!r}{hint}; expected one of: {', '.join(known)}"
 
 
 def check_states(states: Sequence[str], open_: bool = False) -> tuple[str, ...]:

@@ -37,7 +37,7 @@ from .analysis import (
     load_run_document,
     model_metrics,
 )
-from .errors import ModelError, SimulationStopped
+from .errors import ModelError, SimulationStopped, did_you_mean
 from .io.exports import FORMATS, export
 from .io.files import naming
 from .io.modelfile import load_model
@@ -255,7 +255,10 @@ def _parameters(model, assignments) -> dict[str, float]:
     for name, value in assignments:
         if name not in model.parameters:
             known = ", ".join(model.parameters) or "none"
-            raise ModelError(f"--set {name}: unknown parameter; the model's parameters: {known}")
+            hint = did_you_mean(name, model.parameters)
+            raise ModelError(
+                f"--set {name}: unknown parameter{hint}; the model's parameters: {known}"
+            )
         values[name] = value
     if values:  # the constraints, with what --set changed (named as given on the line)
         try:

@@ -12,9 +12,10 @@ Two families:
 
 from __future__ import annotations
 
+import difflib
 import json
 import re
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -30,6 +31,8 @@ __all__ = [
     "ZenoError",
     "ChatteringError",
     "SolverError",
+    "closest",
+    "did_you_mean",
 ]
 
 
@@ -81,6 +84,44 @@ _BARE_KEY = re.compile(r"[A-Za-z0-9_-]+(\[[^\]]*\])*")
 def _key_part(part: str) -> str:
     """One part of a dotted key: bare (``flow``, ``edges[1]``) or quoted (``"a.b"``)."""
     return part if _BARE_KEY.fullmatch(part) else json.dumps(part, ensure_ascii=False)
+
+
+def closest(name: str, known: Iterable[str], cutoff: float = 0.6) -> str | None:
+    """The known name most like ``name`` (:func:`difflib.get_close_matches`), or ``None``.
+
+    Parameters
+    ----------
+    name : str
+        A name that is not known (a misspelt key, parameter or type).
+    known : iterable of str
+        The names that are.
+    cutoff : float, optional
+        The least similarity, from 0 to 1, of a match.
+
+    Examples
+    --------
+    >>> closest("dirction", ["source", "target", "direction"])
+    'direction'
+    >>> closest("xyz", ["source", "target"]) is None
+    True
+    """
+    matches = difflib.get_close_matches(name, [str(k) for k in known], n=1, cutoff=cutoff)
+    return matches[0] if matches else None
+
+
+def did_you_mean(name: str, known: Iterable[str]) -> str:
+    """``" (did you mean 'NAME'?)"`` for the known name closest to ``name``, or ``""``: the
+    hint that follows an unknown name in a message.
+
+    Examples
+    --------
+    >>> "unknown key 'dirction'" + did_you_mean("dirction", ["direction", "guard"])
+    "unknown key 'dirction' (did you mean 'direction'?)"
+    >>> did_you_mean("zzz", ["direction", "guard"])
+    ''
+    """
+    match = closest(name, known)
+    return f" (did you mean {match!r}?)" if match is not None else ""
 
 
 class ExpressionError(ModelError):

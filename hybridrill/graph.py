@@ -19,7 +19,7 @@ import networkx as nx
 import sympy as sp
 
 from .automaton import check_parameters
-from .errors import PortGraphError
+from .errors import PortGraphError, did_you_mean
 from .ports import Port, Subsystem
 from .symbolic import canonical_symbols, check_expression, to_expr
 from .symbolic.expressions import is_valid_identifier, parse_expression
@@ -86,7 +86,8 @@ class PortGraph:
         for key, value in values.items():
             if key not in known:
                 raise PortGraphError(
-                    f"component {name!r} ({subsystem.type_name}) has no parameter {key!r}; "
+                    f"component {name!r} ({subsystem.type_name}) has no parameter {key!r}"
+                    f"{did_you_mean(key, known)}; "
                     f"its parameters: {', '.join(known) or 'none'}",
                     (name, key),
                 )
@@ -128,16 +129,19 @@ class PortGraph:
     def _port(self, component: str, port: str, direction: str) -> Port:
         if component not in self.graph:
             raise PortGraphError(
-                f"unknown component {component!r}; components: {', '.join(self.graph) or 'none'}"
+                f"unknown component {component!r}{did_you_mean(component, self.graph)}; "
+                f"components: {', '.join(self.graph) or 'none'}"
             )
         subsystem = self.subsystem(component)
         ports = subsystem.outputs if direction == "output" else subsystem.inputs
         if port not in ports:
             other = subsystem.inputs if direction == "output" else subsystem.outputs
             hint = f" ({port!r} is an {'input' if direction == 'output' else 'output'})"
+            if port not in other:
+                hint = did_you_mean(port, ports)
             raise PortGraphError(
                 f"{component!r} ({subsystem.type_name}) has no {direction} {port!r}"
-                f"{hint if port in other else ''}; its {direction}s: {', '.join(ports) or 'none'}"
+                f"{hint}; its {direction}s: {', '.join(ports) or 'none'}"
             )
         return ports[port]
 

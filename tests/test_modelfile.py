@@ -225,3 +225,100 @@ def test_keys_that_are_not_bare_are_quoted_in_errors():
     assert str(caught.value).startswith('e.toml: "": unknown key')
     error = ModelError("bad", ("automaton", "edges[slip->stick]", "a.b", "x"))
     assert error.key == 'automaton.edges[slip->stick]."a.b".x'
+
+
+NAVARRO = (EXAMPLES / "navarro2004.toml").read_text()
+
+
+@pytest.mark.parametrize(
+    "text, key, message",
+    [
+        (  # a misspelt required key is the unknown key, not a missing one
+            replace('direction = "falling"', 'dirction = "falling"'),
+            "automaton.edges[1].dirction",
+            "unknown key 'dirction' (did you mean 'direction'?); 'direction' is required and "
+            "missing",
+        ),
+        (
+            replace('guard = "w_b"', 'gaurd = "w_b"'),
+            "automaton.edges[1].gaurd",
+            "unknown key 'gaurd' (did you mean 'guard'?)",
+        ),
+        (  # a misspelt optional key: finish() suggests the closest expected key
+            replace('reset = { w_b = "0" }', 'rest = { w_b = "0" }'),
+            "automaton.edges[1].rest",
+            "unknown key 'rest' (did you mean 'reset'?); expected one of: condition, direction",
+        ),
+        (
+            replace("rtol = 1e-10", "rtoll = 1e-10"),
+            "simulation.rtoll",
+            "unknown key 'rtoll' (did you mean 'rtol'?)",
+        ),
+        (
+            replace('target = "stick"', 'target = "stik"'),
+            "automaton.edges[1].target",
+            "unknown mode 'stik' (did you mean 'stick'?); expected one of: stick, slip",
+        ),
+        (  # nothing alike: no suggestion, the list of what is expected
+            replace("[[automaton.edges]]", "[[automaton.edges]]\nwhen = 1"),
+            "automaton.edges[0].when",
+            "unknown key 'when'; expected one of:",
+        ),
+        (
+            NAVARRO.replace("Jb = 0.0318", "Jbb = 0.0318"),
+            "components.bit.Jbb",
+            "bit has no parameter or option 'Jbb' (did you mean 'Jb'?); its parameters: Jb,",
+        ),
+        (
+            NAVARRO.replace('type = "rotary_table"', 'type = "rotary_tabel"'),
+            "components.table.type",
+            "unknown component type 'rotary_tabel' (did you mean 'rotary_table'?); expected "
+            "one of: rotary_table,",
+        ),
+        (
+            NAVARRO.replace('to = "pid.speed"', 'to = "pid.sped"'),
+            "connections[2]",
+            "'pid' (pid) has no input 'sped' (did you mean 'speed'?); its inputs: angle, speed",
+        ),
+        (
+            NAVARRO.replace('from = "pid.torque"', 'from = "pdi.torque"'),
+            "connections[0]",
+            "unknown component 'pdi' (did you mean 'pid'?)",
+        ),
+        (
+            BASE.replace("[automaton", "[automata").replace("[[automata", "[[automata"),
+            "",
+            "this one has neither; is [automata] meant to be [automaton]?",
+        ),
+    ],
+)
+def test_unknown_names_come_with_the_closest_known_one(text, key, message):
+    with pytest.raises(ModelFileError) as caught:
+        loads_model(text, file="bad.toml")
+    assert caught.value.key == key
+    assert message in caught.value.message
+
+
+def test_a_schema_key_is_not_taken_for_a_misspelt_required_one():
+    # 'edges' is as alike to 'modes' (0.6) as a suggestion needs, but it is a key of the schema:
+    # a file without modes is missing 'modes', it has no unknown key 'edges'
+    no_modes = (
+        BASE.split("[automaton.modes.stick]")[0]
+        + "[[automaton.edges]]"
+        + (BASE.split("[[automaton.edges]]", 1)[1])
+    )
+    with pytest.raises(ModelFileError) as caught:
+        loads_model(no_modes, file="bad.toml")
+    assert (caught.value.key, caught.value.message) == ("automaton", "missing required key 'modes'")
+    without = replace('direction = "falling"\n', "")
+    with pytest.raises(ModelFileError) as caught:
+        loads_model(without, file="bad.toml")
+    assert (caught.value.key, caught.value.message) == (
+        "automaton.edges[1]",
+        "missing required key 'direction'",
+    )
+
+
+def test_an_unknown_override_suggests_the_parameter():
+    with pytest.raises(ModelError, match=r"unknown parameter 'Omga' \(did you mean 'Omega'\?\)"):
+        loads_model(BASE, parameters={"Omga": 3.0})

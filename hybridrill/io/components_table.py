@@ -26,7 +26,7 @@ from collections.abc import Callable, Mapping
 import sympy as sp
 
 from ..components import TYPES
-from ..errors import ModelError, ModelFileError
+from ..errors import ModelError, ModelFileError, did_you_mean
 from ..graph import PortGraph
 from ..ports import Port, Subsystem
 from ..symbolic.expressions import parse_expression
@@ -85,8 +85,12 @@ def _read_component(table: Table, parameters: Mapping[str, float]):
     if kind == "automaton":
         return _read_custom(table, parameters)
     if kind not in TYPES:
-        types = ", ".join([*TYPES, "automaton"])
-        raise table.error(f"unknown component type {kind!r}; expected one of: {types}", "type")
+        types = [*TYPES, "automaton"]
+        raise table.error(
+            f"unknown component type {kind!r}{did_you_mean(kind, types)}; expected one of: "
+            f"{', '.join(types)}",
+            "type",
+        )
     factory = TYPES[kind]
     options = {}
     for option in inspect.signature(factory).parameters.values():
@@ -108,8 +112,9 @@ def _read_component(table: Table, parameters: Mapping[str, float]):
         if key in ("type", *options):
             continue
         if key not in known:
+            hint = did_you_mean(key, [*known, *options_of(factory)])
             raise table.error(
-                f"{kind} has no parameter or option {key!r}; its parameters: "
+                f"{kind} has no parameter or option {key!r}{hint}; its parameters: "
                 f"{', '.join(known) or 'none'}"
                 + (
                     f"; its options: {', '.join(options_of(factory))}"

@@ -44,7 +44,7 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import cast
 
-from ..errors import ModelError, ModelFileError
+from ..errors import ModelError, ModelFileError, closest, did_you_mean
 from ..model import Model
 from ..options import SimulationOptions
 from .automaton_table import read_automaton, required_table
@@ -124,9 +124,14 @@ def _read_model(top: Table, overrides: Mapping[str, float]) -> Model:
     t_start, t_end, settings = _read_simulation(top.take_table("simulation"))
     forms = [form for form in ("automaton", "components") if form in top]
     if len(forms) != 1:
+        hint = "".join(
+            f"; is [{key}] meant to be [{form}]?"
+            for key in top.keys()
+            if not forms and (form := closest(key, ("automaton", "components"))) is not None
+        )
         raise top.error(
             "a model file has either an [automaton] table (the raw form) or [components.*] "
-            f"tables (the component form); this one has {' and '.join(forms) or 'neither'}"
+            f"tables (the component form); this one has {' and '.join(forms) or 'neither'}" + hint
         )
     graph, layout, structural, step = None, None, frozenset[str](), 0.0
     if "string" in top and forms != ["components"]:
@@ -158,7 +163,10 @@ def _overridden(parameters: dict[str, float], overrides: Mapping[str, float]) ->
     for key, value in overrides.items():
         if key not in parameters:
             known = ", ".join(parameters) or "none"
-            raise ModelError(f"unknown parameter {key!r}; the model's parameters: {known}")
+            raise ModelError(
+                f"unknown parameter {key!r}{did_you_mean(key, parameters)}; the model's "
+                f"parameters: {known}"
+            )
         parameters[key] = float(value)
     return parameters
 

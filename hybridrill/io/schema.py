@@ -2,8 +2,11 @@
 
 A :class:`Table` wraps one TOML table with its dotted key and the file it came from. Each
 ``take_*`` method reads one key, checks its type and marks it as known; :meth:`Table.finish`
-then refuses every key that was not read, listing the ones that are expected. Every error is a
-:class:`~hybridrill.errors.ModelFileError` naming the file, the key and what was expected.
+then refuses every key that was not read, listing the ones that are expected and suggesting the
+closest ("did you mean 'direction'?"). A required key that is missing while the table has an
+unread key much like it (``dirction``) is reported as that unknown key, with the suggestion.
+Every error is a :class:`~hybridrill.errors.ModelFileError` naming the file, the key and what
+was expected.
 """
 
 from __future__ import annotations
@@ -12,11 +15,17 @@ import math
 from collections.abc import Iterator, Sequence
 from typing import Any
 
-from ..errors import ModelFileError
+from ..errors import ModelFileError, closest, did_you_mean
 
 __all__ = ["Table", "describe_value"]
 
 _MISSING = object()
+
+MISSPELLING_CUTOFF = 0.75
+"""How alike (:func:`difflib.SequenceMatcher` ratio) an unread key must be to a missing required
+key to be reported as its misspelling: ``dirction`` for ``direction`` (0.94), ``tpye`` for
+``type`` (0.75); high enough that keys of the schema that are merely alike (``edges`` and
+``modes``, 0.6; ``condition`` and ``direction``, 0.67) are not taken for each other."""
 
 
 def describe_value(value: Any) -> str:
@@ -68,9 +77,20 @@ class Table:
         self._read.add(key)
         if key not in self.data:
             if required:
-                raise self.error(f"missing required key {key!r}")
+                raise self._missing(key)
             return _MISSING
         return self.data[key]
+
+    def _missing(self, key: str) -> ModelFileError:
+        """The error for the required ``key`` that is absent: located at an unread key that
+        looks like its misspelling, if there is one."""
+        unread = [k for k in self.data if k not in self._read]
+        typo = closest(key, unread, MISSPELLING_CUTOFF)
+        if typo is None:
+            return self.error(f"missing required key {key!r}")
+        return self.error(
+            f"unknown key {typo!r} (did you mean {key!r}?); {key!r} is required and missing", typo
+        )
 
     def take_value(self, key: str, *, required: bool = False) -> Any:
         """A value of any type (``None`` if it is absent), for the caller to check."""
@@ -167,8 +187,17 @@ class Table:
         return [Table(v, (*self.path, f"{key}[{i}]"), self.file) for i, v in enumerate(value)]
 
     def finish(self) -> None:
-        """Refuse every key that was not read."""
+        """Refuse every key that was not read, suggesting the closest expected key.
+
+        Raises
+        ------
+        ModelFileError
+            At the first unknown key: ``unknown key 'dirction'; did you mean 'direction'?
+            expected one of: ...``.
+        """
         unknown = [k for k in self.data if k not in self._read]
         if unknown:
+            key = unknown[0]
             expected = ", ".join(sorted(self._read)) or "none"
-            raise self.error(f"unknown key {unknown[0]!r}; expected one of: {expected}", unknown[0])
+            hint = did_you_mean(key, self._read)
+            raise self.error(f"unknown key {key!r}{hint}; expected one of: {expected}", key)
