@@ -286,7 +286,7 @@ NAVARRO = (EXAMPLES / "navarro2004.toml").read_text()
             "unknown component 'pdi' (did you mean 'pid'?)",
         ),
         (
-            BASE.replace("[automaton", "[automata").replace("[[automata", "[[automata"),
+            BASE.replace("[automaton", "[automata"),  # also [[automaton.edges]]
             "",
             "this one has neither; is [automata] meant to be [automaton]?",
         ),
