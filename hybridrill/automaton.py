@@ -575,11 +575,30 @@ class HybridAutomaton(Automaton):
             f"modes={list(self.modes)}, edges={[e.label for e in self.edges]})"
         )
 
-    def describe(self, indent: str = "  ", title: str | None = None) -> str:
-        """A readable listing of states, parameters, modes (flows, invariants) and edges."""
+    def describe(
+        self,
+        indent: str = "  ",
+        title: str | None = None,
+        parameters: Sequence[str] | None = None,
+    ) -> str:
+        """A readable listing of states, parameters, modes (flows, invariants) and edges.
+
+        Parameters
+        ----------
+        indent : str, optional
+            The indent of a level.
+        title : str, optional
+            The first line (default ``automaton NAME``).
+        parameters : sequence of str, optional
+            The lines that say the parameters, instead of ``parameters: NAME = VALUE, ...``
+            (a component says which values its model sets, and which it leaves at their
+            defaults).
+        """
         title = f"automaton {self.name}" if title is None else title
         lines = [title, f"{indent}states: {', '.join(self.states) or '-'}"]
-        if self.parameters:
+        if parameters is not None:
+            lines.extend(f"{indent}{line}" for line in parameters)
+        elif self.parameters:
             params = ", ".join(f"{k} = {v:g}" for k, v in self.parameters.items())
             lines.append(f"{indent}parameters: {params}")
         if self.inputs:

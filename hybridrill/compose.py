@@ -358,14 +358,34 @@ class Composition(Automaton):
 
     def describe(self) -> str:
         """The port graph, then every component's automaton in its local names, with the
-        values it is given."""
+        values its parameters are given (``parameters set: ...``) apart from the defaults it
+        leaves them (``parameters left at their defaults: ...``)."""
         lines = [self.graph.describe()]
         if self.graph.parameters:
             params = ", ".join(f"{k} = {v:g}" for k, v in self.graph.parameters.items())
             lines.append(f"model parameters: {params}")
         for part in self.parts:
             title = f"component {part.name} ({part.type_name})"
-            lines.append(part.automaton.describe("    ", title))
-            for p, v in part.values.items():
-                lines.append(f"    {p} := {sp.sstr(v) if isinstance(v, sp.Expr) else f'{v:g}'}")
+            lines.append(part.automaton.describe("    ", title, self._parameter_lines(part)))
         return "\n".join(lines)
+
+    def _parameter_lines(self, part: Part) -> list[str]:
+        """What ``part``'s parameters are: the values the model sets (an expression with its
+        value), then the defaults it leaves; nothing for a part without parameters."""
+        if not part.automaton.parameters:
+            return []
+        model = {sp.Symbol(k): sp.Float(v) for k, v in self.graph.parameters.items()}
+
+        def shown(value: float | sp.Expr) -> str:
+            if not isinstance(value, sp.Expr):
+                return f"{value:g}"
+            number = value.xreplace(model)
+            return sp.sstr(value) + (f" (= {float(number):g})" if number.is_number else "")
+
+        given = ", ".join(f"{k} = {shown(v)}" for k, v in part.values.items()) or "none"
+        lines = [f"parameters set: {given}"]
+        defaults = self.graph.defaults(part.name)
+        if defaults:
+            left = ", ".join(f"{k} = {v:g}" for k, v in defaults.items())
+            lines.append(f"parameters left at their defaults: {left}")
+        return lines

@@ -154,6 +154,13 @@ class PortGraph:
         """The parameter values given to ``component`` (numbers or expressions)."""
         return self.graph.nodes[component]["values"]
 
+    def defaults(self, component: str) -> dict[str, float]:
+        """The parameters of ``component`` that no value is given to, with the defaults of its
+        subsystem that they keep."""
+        given = self.values(component)
+        parameters = self.subsystem(component).automaton.parameters
+        return {k: v for k, v in parameters.items() if k not in given}
+
     def driver(self, component: str, port: str) -> tuple[str, str] | None:
         """The output ``(component, port)`` that drives input ``port`` of ``component``, or
         ``None``."""
