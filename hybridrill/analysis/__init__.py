@@ -11,7 +11,7 @@
 * :mod:`~hybridrill.analysis.document`: the same, for runs saved by ``hybridrill run --json``.
 """
 
-from .compare import compare_runs, first_divergence, metric_differences
+from .compare import DIVERGENCE_RTOL, compare_runs, first_divergence, metric_differences
 from .document import analyze_document, compare_documents, load_run_document
 from .field import (
     breakoff,
@@ -44,6 +44,7 @@ __all__ = [
     "analyze_document",
     "compare_documents",
     "first_divergence",
+    "DIVERGENCE_RTOL",
     "load_run_document",
     "metric_differences",
     "CLASSES",

@@ -7,7 +7,7 @@ import math
 import os
 
 from ..errors import ModelFileError
-from .compare import first_divergence, metric_differences
+from .compare import DIVERGENCE_RTOL, first_divergence, metric_differences
 from .phases import Phase, phases_from_segments, trace_statistics
 
 __all__ = ["load_run_document", "analyze_document", "compare_documents"]
@@ -140,22 +140,26 @@ def analyze_document(document: dict, window: tuple[float, float] | None = None) 
     }
 
 
-def compare_documents(a: dict, b: dict, component: str = "bit") -> dict:
+def compare_documents(
+    a: dict, b: dict, component: str = "bit", rtol: float = DIVERGENCE_RTOL
+) -> dict:
     """Two saved runs side by side: their metrics, ``b - a``, and where ``component``'s mode
     traces part (``first_divergence``). Without ``component`` in both runs, the first component
     that changes mode in both is compared; ``component`` in the report says which (``None``:
-    none)."""
+    none). Event times closer than ``rtol`` times the runs' span are the same
+    (:func:`~hybridrill.analysis.first_divergence`); ``rtol`` in the report says which."""
     common = [c for c in _components(a) if c in _components(b)]
     compared: str | None = component
     if compared not in common:
         compared = common[0] if common else None
     divergence = None
     if compared is not None:
-        divergence = first_divergence(_phases(a, compared), _phases(b, compared))
+        divergence = first_divergence(_phases(a, compared), _phases(b, compared), rtol)
     return {
         "component": compared,
         "a": a.get("metrics", {}),
         "b": b.get("metrics", {}),
         "difference": metric_differences(a.get("metrics", {}), b.get("metrics", {})),
         "first_divergence": divergence,
+        "rtol": rtol,
     }
