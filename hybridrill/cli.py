@@ -29,8 +29,10 @@ import math
 import os
 import sys
 from collections.abc import Sequence
+from importlib import metadata
 
 from .analysis import (
+    DIVERGENCE_RTOL,
     Recorder,
     analyze_document,
     compare_documents,
@@ -50,9 +52,26 @@ __all__ = ["main", "build_parser"]
 EXIT_OK, EXIT_BAD_INPUT, EXIT_STOPPED = 0, 2, 3
 
 
+PREFIX = "hybridrill: error: "
+"""How every error the command prints begins (argparse's own included)."""
+
+
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, exit code 2
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+    def error(self, message: str):  # one line, one prefix, exit code 2
+        command = self.prog.removeprefix("hybridrill").strip()  # "run" for "hybridrill run"
+        where = f"{command}: " if command else ""
+        self.exit(EXIT_BAD_INPUT, f"{PREFIX}{where}{message}\n")
+
+
+def version() -> str:
+    """The installed package's version (:func:`importlib.metadata.version`), else
+    ``hybridrill.__version__``."""
+    try:
+        return metadata.version("hybridrill")
+    except metadata.PackageNotFoundError:
+        from . import __version__
+
+        return __version__
 
 
 def _assignment(text: str) -> tuple[str, float]:
@@ -73,6 +92,16 @@ def _positive(text: str) -> float:
         value = math.nan
     if not (value > 0 and math.isfinite(value)):
         raise argparse.ArgumentTypeError(f"{text!r}: expected a positive number")
+    return value
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (0 <= value < 1):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number from 0 to less than 1")
     return value
 
 
@@ -120,7 +149,13 @@ def _with_backend(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``hybridrill`` command."""
     parser = _Parser(prog="hybridrill", description="Hybrid-automaton drillstring models.")
-    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    parser.add_argument(
+        "--version", action="version", version=f"hybridrill {version()}", help="print the version"
+    )
+    # not required: a bare `hybridrill` prints the usage and the commands (main)
+    commands = parser.add_subparsers(
+        title="commands", dest="command", metavar="COMMAND", parser_class=_Parser
+    )
 
     run = _with_model(commands.add_parser("run", help="simulate a model file"))
     run.add_argument("--rtol", type=_positive, help="relative tolerance")
@@ -168,6 +203,13 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("result", help="a result of hybridrill run --json")
     analyze.add_argument("other", nargs="?", help="a second result, to compare with the first")
     analyze.add_argument("--window", type=_window, metavar="T0:T1", help="restrict to a window")
+    analyze.add_argument(
+        "--tol",
+        type=_fraction,
+        metavar="RTOL",
+        help="with two results: event times closer than RTOL times the runs' span are the same "
+        f"(default {DIVERGENCE_RTOL:g}; 0 compares them exactly)",
+    )
     analyze.add_argument("--json", action="store_true", help="print the analysis as JSON")
     analyze.set_defaults(handler=_analyze)
 
@@ -225,7 +267,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit code."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:  # a bare `hybridrill`: what it can do, on stderr
+        parser.print_help(sys.stderr)
+        print(
+            f"{PREFIX}a command is needed (hybridrill COMMAND --help for its options)",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
     try:
         return args.handler(args)
     except BrokenPipeError:  # the reader went away (| head): stop quietly
@@ -233,12 +283,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_OK
     except ModelError as exc:
-        print(f"hybridrill: error: {exc}", file=sys.stderr)
+        print(f"{PREFIX}{exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:  # the file's name, else the command's (never ": None")
         what = exc.filename if exc.filename is not None else f"hybridrill {args.command}"
         reason = exc.strerror or str(exc) or type(exc).__name__
-        print(f"hybridrill: error: {what}: {reason}", file=sys.stderr)
+        print(f"{PREFIX}{what}: {reason}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 
@@ -306,7 +356,7 @@ def _run(args) -> int:
             write_csv(args.csv, result, args.dt, list(model.outputs) or None, model.outputs)
         except (ValueError, OSError) as exc:
             reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
-            print(f"hybridrill: error: cannot write {args.csv}: {reason}", file=sys.stderr)
+            print(f"{PREFIX}cannot write {args.csv}: {reason}", file=sys.stderr)
             code = max(code, EXIT_BAD_INPUT)
     if args.json:
         print(json.dumps(run_document(model.name, result, metrics), allow_nan=False))
@@ -362,11 +412,14 @@ def _show(args) -> int:
 
 
 def _analyze(args) -> int:
-    first = load_run_document(args.result)
     if args.other is not None and args.window is not None:
         raise ModelError("--window goes with one result; a comparison uses the runs' own metrics")
+    if args.other is None and args.tol is not None:
+        raise ModelError("--tol goes with two results: it is the tolerance of their comparison")
+    first = load_run_document(args.result)
     if args.other is not None:
-        report = compare_documents(first, load_run_document(args.other))
+        rtol = DIVERGENCE_RTOL if args.tol is None else args.tol
+        report = compare_documents(first, load_run_document(args.other), rtol=rtol)
         if args.json:
             print(json.dumps(report, allow_nan=False))
             return EXIT_OK
@@ -380,7 +433,10 @@ def _analyze(args) -> int:
             print("the two runs have no component with modes in common to compare")
         else:
             part = "never part" if when is None else f"part at t = {when:.9g}"
-            print(f"the mode traces of {report['component']} {part}")
+            print(
+                f"the mode traces of {report['component']} {part} (event times within "
+                f"{rtol:g} of the runs' span taken as equal)"
+            )
         return EXIT_OK
     report = analyze_document(first, args.window)
     if args.json:
@@ -446,16 +502,23 @@ def _sweep(args) -> int:
 
     from .sweep import Sweep, parse_grid
 
-    model = _load(args)
+    grids = [parse_grid(g) for g in args.grid]  # the arguments first: no point runs in vain
     if args.jobs < 1:
         raise ModelError("--jobs must be at least 1")
     if args.plot:
         from .plotting import check_picture_path
 
         check_picture_path(args.plot, "--plot")
+        if len(grids) != 2:
+            names = ", ".join(g.name for g in grids)
+            raise ModelError(
+                f"--plot {args.plot}: a stability map needs a sweep over two grid parameters "
+                f"(--grid X=A:B:N --grid Y=A:B:N), got {len(grids)} ({names})"
+            )
+    model = _load(args)
     sweep = Sweep(
         args.model,
-        [parse_grid(g) for g in args.grid],
+        grids,
         args.out,
         fixed=_parameters(model, args.assignments),
         t_end=args.t_end,
