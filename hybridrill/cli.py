@@ -8,17 +8,20 @@
                               [--csv FILE --dt DT] [--window T0:T1]
     hybridrill check MODEL.toml
     hybridrill show MODEL.toml
-    hybridrill analyze RESULT.json [OTHER.json] [--window T0:T1] [--json]
+    hybridrill analyze RESULT.json [OTHER.json] [--window T0:T1] [--tol RTOL] [--json]
     hybridrill export MODEL.toml --format dot|spaceex|latex [--out FILE]
     hybridrill plot MODEL.toml [--set NAME=VALUE]... [--t-end T] --out run.png
     hybridrill sweep MODEL.toml --grid NAME=A:B:N [--grid ...] [--set NAME=VALUE]... [--t-end T]
                      [--window T0:T1] [--jobs N] [--scheduler ADDRESS]
                      [--backend scipy|compiled] --out results.csv [--plot map.png]
     hybridrill reproduce [navarro2004|aarsnes2018] [--out DIR]
+    hybridrill --version
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
 early (Zeno behaviour, chattering, solver failure; what was computed is still printed/written).
-Errors are printed as one line on standard error, without a traceback.
+Errors are printed as one line on standard error that begins ``hybridrill: error:`` (argparse's
+own included), without a traceback; the arguments are checked before any work starts. A bare
+``hybridrill`` prints the usage and the commands on standard error and exits 2.
 """
 
 from __future__ import annotations
