@@ -41,7 +41,7 @@ from typing import cast
 
 import sympy as sp
 
-from .errors import ModelError
+from .errors import ModelError, did_you_mean
 from .symbolic import (
     canonical_symbols,
     check_expression,
@@ -575,11 +575,30 @@ class HybridAutomaton(Automaton):
             f"modes={list(self.modes)}, edges={[e.label for e in self.edges]})"
         )
 
-    def describe(self, indent: str = "  ", title: str | None = None) -> str:
-        """A readable listing of states, parameters, modes (flows, invariants) and edges."""
+    def describe(
+        self,
+        indent: str = "  ",
+        title: str | None = None,
+        parameters: Sequence[str] | None = None,
+    ) -> str:
+        """A readable listing of states, parameters, modes (flows, invariants) and edges.
+
+        Parameters
+        ----------
+        indent : str, optional
+            The indent of a level.
+        title : str, optional
+            The first line (default ``automaton NAME``).
+        parameters : sequence of str, optional
+            The lines that say the parameters, instead of ``parameters: NAME = VALUE, ...``
+            (a component says which values its model sets, and which it leaves at their
+            defaults).
+        """
         title = f"automaton {self.name}" if title is None else title
         lines = [title, f"{indent}states: {', '.join(self.states) or '-'}"]
-        if self.parameters:
+        if parameters is not None:
+            lines.extend(f"{indent}{line}" for line in parameters)
+        elif self.parameters:
             params = ", ".join(f"{k} = {v:g}" for k, v in self.parameters.items())
             lines.append(f"{indent}parameters: {params}")
         if self.inputs:
@@ -599,7 +618,9 @@ class HybridAutomaton(Automaton):
 
 
 def _unknown(kind: str, name: object, known: Iterable[str]) -> str:
-    return f"unknown {kind} {name!r}; expected one of: {', '.join(known)}"
+    known = list(known)
+    hint = did_you_mean(name, known) if isinstance(name, str) else ""
+    return f"unknown {kind} {name!r}{hint}; expected one of: {', '.join(known)}"
 
 
 def check_states(states: Sequence[str], open_: bool = False) -> tuple[str, ...]:
