@@ -408,7 +408,18 @@ def _check(args) -> int:
 
 def _show(args) -> int:
     model = load_model(args.model)
-    print(model.automaton.describe())
+    layout = model.string
+    if layout is None:
+        print(model.automaton.describe())
+    else:  # the string in a few lines, and one component of each kind in it
+        inside = {*layout.cells, *layout.springs}
+        shown = [c for c in model.graph.components if c not in inside]
+        kinds: dict[str, str] = {}
+        for name in (*layout.cells, layout.springs[0]):
+            kinds.setdefault(model.graph.subsystem(name).type_name, name)
+        print(model.automaton.describe([*shown, *kinds.values()]))
+        print("\n".join(layout.summary(model.parameters.get("mu", 0.0))))
+        print(f"  (shown above: {', '.join(kinds.values())}, one component of each kind)")
     if model.outputs:
         print("outputs: " + ", ".join(f"{k} = {v}" for k, v in model.outputs.items()))
     return EXIT_OK

@@ -26,7 +26,7 @@ property tests' independent evaluator). The simulator never calls them;
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Mapping
+from collections.abc import Collection, Hashable, Mapping
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -356,15 +356,18 @@ class Composition(Automaton):
             f"{len(self.states)} states)"
         )
 
-    def describe(self) -> str:
+    def describe(self, only: Collection[str] | None = None) -> str:
         """The port graph, then every component's automaton in its local names, with the
         values its parameters are given (``parameters set: ...``) apart from the defaults it
-        leaves them (``parameters left at their defaults: ...``)."""
-        lines = [self.graph.describe()]
+        leaves them (``parameters left at their defaults: ...``); ``only``: of those
+        components."""
+        lines = [self.graph.describe(only)]
         if self.graph.parameters:
             params = ", ".join(f"{k} = {v:g}" for k, v in self.graph.parameters.items())
             lines.append(f"model parameters: {params}")
         for part in self.parts:
+            if only is not None and part.name not in only:
+                continue
             title = f"component {part.name} ({part.type_name})"
             lines.append(part.automaton.describe("    ", title, self._parameter_lines(part)))
         return "\n".join(lines)

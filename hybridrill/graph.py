@@ -13,7 +13,7 @@ checks, whose topological order is the order in which a composed model evaluates
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Collection, Iterator, Mapping
 
 import networkx as nx
 import sympy as sp
@@ -254,11 +254,13 @@ class PortGraph:
             f"{self.graph.number_of_edges()} connections)"
         )
 
-    def describe(self) -> str:
-        """The port graph drawn as text: components with their ports, then the wiring."""
+    def describe(self, only: Collection[str] | None = None) -> str:
+        """The port graph drawn as text: components with their ports, then the wiring
+        (``only``: of those components)."""
         lines = [f"port graph {self.name}: {self.graph.number_of_nodes()} components"]
-        width = max((len(c) for c in self.graph), default=0)
-        for name in self.graph:
+        names = [c for c in self.graph if only is None or c in only]
+        width = max((len(c) for c in names), default=0)
+        for name in names:
             sub = self.subsystem(name)
             modes = ", ".join(sub.automaton.modes)
             lines.append(f"  [{name:<{width}}] {sub.type_name}  (modes: {modes})")

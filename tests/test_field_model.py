@@ -298,3 +298,14 @@ def test_plot_of_a_field_string_and_of_a_run_without_dense_output(tmp_path, caps
     assert result.trajectory.interpolants is None
     plot_run(ball, result, tmp_path / "ball.png")
     assert (tmp_path / "ball.png").stat().st_size > 10_000
+
+
+def test_show_of_a_field_string_is_short(capsys):
+    """``show`` describes the top drive, one component of each kind in the string, and the
+    string in a few lines, not 2,000 components."""
+    assert main(["show", str(AARSNES)]) == 0
+    out = capsys.readouterr().out
+    assert len(out.splitlines()) < 150
+    assert "string: 1000 cells (cell1 ... cell1000, 2.5 m each)" in out
+    assert "break-off torque (integral Fc dx): 9639.5 N m at mu = 0.3" in out
+    assert "[cell601" in out and "[cell602" not in out  # the first contact cell, and no more

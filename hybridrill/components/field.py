@@ -149,6 +149,36 @@ class StringLayout:
         """The lowest cell."""
         return self.cells[-1]
 
+    @property
+    def springs(self) -> tuple[str, ...]:
+        """The springs of the string, from the top down (``pipe0`` ...)."""
+        return tuple(f"pipe{i}" for i in range(len(self.cells) + (self.bottom is not None)))
+
+    def summary(self, mu: float) -> list[str]:
+        """The string in a few lines of text: its cells and springs, the well, the sections,
+        the break-off torque at friction factor ``mu``."""
+        g = self.geometry
+        end = f"on {self.bottom}" if self.bottom else "its lower end free"
+        well = ", ".join(
+            f"{inc:g} deg at {md:g} m" for md, inc in zip(g.well.md, g.well.inclination)
+        )
+        lines = [
+            f"string: {len(self.cells)} cells ({self.cells[0]} ... {self.last}, "
+            f"{g.length / len(self.cells):g} m each) and springs {self.springs[0]} ... "
+            f"{self.springs[-1]}, hung from {self.top}, {end}",
+            f"  well: inclination {well}",
+        ]
+        for s in g.sections:
+            lines.append(
+                f"  section {s.name}: {s.length:g} m, od {s.od:g} m, id {s.id:g} m, "
+                f"J {s.polar_moment:.5g} m^4, A {s.area:.5g} m^2, G {s.G:.4g} Pa, "
+                f"rho {s.rho:g} kg/m^3"
+            )
+        lines.append(
+            f"  break-off torque (integral Fc dx): {g.breakoff_torque(mu):.1f} N m at mu = {mu:g}"
+        )
+        return lines
+
 
 def add_string(
     graph: PortGraph,
