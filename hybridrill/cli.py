@@ -33,6 +33,7 @@ import os
 import sys
 from collections.abc import Sequence
 from importlib import metadata
+from typing import cast
 
 from .analysis import (
     DIVERGENCE_RTOL,
@@ -42,7 +43,9 @@ from .analysis import (
     load_run_document,
     model_metrics,
 )
+from .compose import Composition
 from .errors import ModelError, SimulationStopped, did_you_mean
+from .graph import PortGraph
 from .io.exports import FORMATS, export
 from .io.files import naming
 from .io.modelfile import load_model
@@ -412,12 +415,13 @@ def _show(args) -> int:
     if layout is None:
         print(model.automaton.describe())
     else:  # the string in a few lines, and one component of each kind in it
+        graph, composition = cast(PortGraph, model.graph), cast(Composition, model.automaton)
         inside = {*layout.cells, *layout.springs}
-        shown = [c for c in model.graph.components if c not in inside]
+        shown = [c for c in graph.components if c not in inside]
         kinds: dict[str, str] = {}
         for name in (*layout.cells, layout.springs[0]):
-            kinds.setdefault(model.graph.subsystem(name).type_name, name)
-        print(model.automaton.describe([*shown, *kinds.values()]))
+            kinds.setdefault(graph.subsystem(name).type_name, name)
+        print(composition.describe([*shown, *kinds.values()]))
         print("\n".join(layout.summary(model.parameters.get("mu", 0.0))))
         print(f"  (shown above: {', '.join(kinds.values())}, one component of each kind)")
     if model.outputs:
