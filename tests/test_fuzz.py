@@ -251,6 +251,7 @@ def _special():
                 "x\n+1", "x;1", "# comment", "\\x", "x\0", "\ufeffx", "ℌ", "ﬁ", "x\u200b",
                 "(x**100)**100", "exp(exp(exp(1000)))", "exp(1e308)", "cosh(1e308)",
                 "exp(1000)", "10.0**400", "1/0", "log(0)", "sqrt(-1)", "asin(2)",
+                "sin(exp(exp(100)))", "x + cos(exp(exp(50)))", "where(x < 1, tan(exp(exp(9))), 0)",
                 "atan2(0, 0)", "tan(pi/2)", "0**-1", "(-8)**(1/3)", "x/0.0",
             ]
         ),
@@ -732,11 +733,42 @@ def test_an_integer_too_long_to_read_is_invalid_toml():
 
 # -- constants and sizes the parser must refuse or bound -----------------------------------------
 @pytest.mark.parametrize(
-    "text", ["exp(exp(exp(1000)))", "exp(1e308)", "cosh(1e308)", "x + sinh(1e308)"]
-)
+    "text",
+    [
+        "exp(exp(exp(1000)))",
+        "exp(1e308)",
+        "cosh(1e308)",
+        "x + sinh(1e308)",
+        "sin(exp(exp(100)))",
+        "x*cos(exp(exp(50))) + 1",
+        "tan(2*exp(exp(9)))",
+    ],
+)  # the last three took sympy's evalf forever (issue 16)
 def test_constants_too_large_for_floats_are_refused(text):
-    with pytest.raises(ExpressionError, match="cannot parse"):
+    """Refused quickly: a constant is evaluated only after its arguments were found finite
+    floats (sympy's evalf of the sine of exp(exp(100)) would never end)."""
+    start = time.perf_counter()
+    with time_limit(5.0), pytest.raises(ExpressionError, match="cannot parse") as caught:
         parse_expression(text, SYMBOLS, path=KEY, file=FILE)
+    assert time.perf_counter() - start < 1.0
+    assert caught.value.key == ".".join(KEY)
+
+
+def test_the_sine_of_a_large_finite_constant_is_accepted():
+    with time_limit(5.0):
+        assert abs(float(parse_expression("sin(exp(700))", SYMBOLS))) <= 1
+
+
+def test_check_of_a_constant_beyond_the_floats_ends_at_its_key(tmp_path, capsys):
+    from hybridrill.cli import main
+
+    path = tmp_path / "m.toml"
+    path.write_text(BASES["thermostat"].replace('q"', 'q + sin(exp(exp(100)))"', 1))
+    with time_limit(10.0):
+        assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"hybridrill: error: {path}: automaton.modes.on.flow.T: cannot parse")
+    assert "exp(exp(100)) is not a finite real number" in err and len(err.splitlines()) == 1
 
 
 def test_min_of_many_arguments_parses_in_bounded_time():

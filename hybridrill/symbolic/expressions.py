@@ -310,7 +310,10 @@ def _check_result(expr: sp.Basic, builder: _Builder) -> None:
     for number in expr.atoms(sp.Number):
         if not math.isfinite(float(number)):
             raise builder.fail(f"the number {number} is too large for a float")
-    for node in sp.preorder_traversal(expr):
+    # children before their parents: a constant is evaluated only once its arguments are known
+    # to be finite floats, so that evalf never works on a number beyond the float range (the
+    # sine of exp(exp(100)) would take sympy's evalf forever, at growing precision)
+    for node in sp.postorder_traversal(expr):
         if isinstance(node, sp.Expr) and not node.free_symbols and not node.is_Atom:
             try:
                 value = complex(node.evalf(17))
