@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import contextlib
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, cast
 
 from .automaton import Automaton, HybridAutomaton
 from .components.field import StringLayout
-from .errors import ModelError
+from .errors import ExpressionError, ModelError
 from .graph import PortGraph
 from .result import Result
 from .simulate import SimulationOptions, simulate, simulate_many
@@ -105,14 +106,15 @@ class Model:
             Simulation settings overriding the file's (``rtol=1e-10``).
         """
         self._unstructural(parameters)
-        return simulate(
-            self.automaton,
-            self._t_end(t_end),
-            t_start=self.t_start,
-            parameters=parameters,
-            options=self.options(**settings),
-            observe=observe,
-        )
+        with self._in_file():
+            return simulate(
+                self.automaton,
+                self._t_end(t_end),
+                t_start=self.t_start,
+                parameters=parameters,
+                options=self.options(**settings),
+                observe=observe,
+            )
 
     def simulate_many(
         self,
@@ -135,13 +137,27 @@ class Model:
         """
         for point in parameter_sets:
             self._unstructural(point)
-        return simulate_many(
-            self.automaton,
-            self._t_end(t_end),
-            parameter_sets,
-            t_start=self.t_start,
-            options=self.options(**settings),
-        )
+        with self._in_file():
+            return simulate_many(
+                self.automaton,
+                self._t_end(t_end),
+                parameter_sets,
+                t_start=self.t_start,
+                options=self.options(**settings),
+            )
+
+    @contextlib.contextmanager
+    def _in_file(self) -> Iterator[None]:
+        """Put an expression's error found at run time (one nested too deeply for the symbolic
+        work: :func:`~hybridrill.kernels.definition.too_deep`) into the model file, at the
+        key of a raw automaton's expression (``automaton.edges[0].guard``)."""
+        try:
+            yield
+        except ExpressionError as exc:
+            if exc.file is not None or self.source is None:
+                raise
+            prefix = ("automaton",) if self.graph is None else ()
+            raise exc.located(prefix, self.source) from None
 
     def _unstructural(self, parameters: Mapping[str, float] | None) -> None:
         """Refuse a new value of a structural parameter: it needs a new model."""

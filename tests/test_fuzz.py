@@ -784,6 +784,37 @@ def test_min_of_many_arguments_parses_in_bounded_time():
         parse_expression(most, SYMBOLS)
 
 
+# -- what parses must not crash the run ------------------------------------------------------------
+DEEP = "sin(" * 150 + "T" + ")" * 150
+"""Within the parser's limits (MAX_DEPTH), deeper than sympy's recursion gets through."""
+
+
+@pytest.mark.parametrize(
+    "old, new, key",
+    [
+        ('guard = "T - high"', f'guard = "{DEEP} - high"', "automaton.edges[0].guard"),
+        ('+ q"', f'+ q + {DEEP}"', "automaton.modes.on.flow.T"),
+    ],
+    ids=["guard", "flow"],
+)
+def test_an_expression_too_deep_for_sympy_is_refused_at_its_key(tmp_path, capsys, old, new, key):
+    from hybridrill.cli import main
+
+    text = BASES["thermostat"].replace(old, new, 1)
+    model = loads_model(text, file=FILE)  # it parses: the symbolic work of a run fails
+    with time_limit(20), pytest.raises(ExpressionError) as caught:
+        model.simulate(t_end=1.0, backend="scipy")
+    assert_clean(caught.value)
+    assert caught.value.key == key and "nested too deeply (152 levels" in caught.value.message
+    path = tmp_path / "deep.toml"
+    path.write_text(text)
+    with time_limit(20):
+        code = main(["run", str(path), "--backend", "scipy", "--t-end", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and "Traceback" not in "\n".join(err)
+    assert err[-1].startswith(f"hybridrill: error: {path}: {key}: nested too deeply")
+
+
 # -- the numbers -----------------------------------------------------------------------------------
 def _targets():
     def loader_text(text):

@@ -193,16 +193,25 @@ def kernel_of(automaton: HybridAutomaton) -> Kernel:
     -------
     Kernel
         The same object for every automaton with the same content.
+
+    Raises
+    ------
+    ExpressionError
+        If an expression is nested too deeply for sympy's work on it
+        (:func:`~hybridrill.kernels.definition.too_deep`).
     """
     found = _BY_AUTOMATON.get(automaton)
     if found is not None:
         return found
-    from .definition import content_key
+    from .definition import content_key, too_deep
 
-    key = content_key(automaton)
-    found = _LOADED.get(key)
-    if found is None:
-        found = _LOADED[key] = _load(automaton, key)
+    try:  # sympy recurses over the expressions: one nested too deeply exhausts the stack
+        key = content_key(automaton)
+        found = _LOADED.get(key)
+        if found is None:
+            found = _LOADED[key] = _load(automaton, key)
+    except RecursionError:
+        raise too_deep(automaton) from None
     found.name = found.name or automaton.name
     _BY_AUTOMATON[automaton] = found
     return found

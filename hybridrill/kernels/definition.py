@@ -31,11 +31,12 @@ from dataclasses import dataclass
 import sympy as sp
 
 from ..automaton import Edge, HybridAutomaton
+from ..errors import ExpressionError
 from ..guards.surfaces import Surface, freeze
 from ..symbolic import magnitude, relax
 from ..symbolic import t as TIME
 
-__all__ = ["Definition", "ModeExpressions", "SurfaceInfo", "content_key"]
+__all__ = ["Definition", "ModeExpressions", "SurfaceInfo", "content_key", "too_deep"]
 
 
 def content_key(automaton: HybridAutomaton) -> str:
@@ -206,6 +207,55 @@ class ModeExpressions:
             local = not surface.expr.free_symbols & set(d.u)
             info.append(SurfaceInfo(surface.origin, dynamic, affine, coupled, local))
         return info
+
+
+def _depth(expr: sp.Basic | None) -> int:
+    """The depth of a sympy tree (without recursion: the tree may be deeper than the stack)."""
+    deepest, stack = 0, [(expr, 1)] if expr is not None else []
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((arg, depth + 1) for arg in node.args)
+    return deepest
+
+
+def _expressions(automaton: HybridAutomaton):
+    """Every expression of ``automaton`` with its key (``modes.slip.flow.w_b``,
+    ``edges[1].guard``), as parts of a path."""
+    for mode in automaton.modes.values():
+        for kind, values in (("flow", mode.flow), ("outputs", mode.outputs)):
+            for name, expr in values.items():
+                yield ("modes", mode.name, kind, name), expr
+        yield ("modes", mode.name, "invariant"), mode.invariant
+    for i, edge in enumerate(automaton.edges):
+        yield (f"edges[{i}]", "guard"), edge.guard
+        yield (f"edges[{i}]", "condition"), edge.condition
+        for name, expr in (edge.reset or {}).items():
+            yield (f"edges[{i}]", "reset", name), expr
+
+
+def too_deep(automaton: HybridAutomaton) -> ExpressionError:
+    """The error for a definition whose symbolic preparation ran out of stack
+    (:class:`RecursionError`): it names the most deeply nested expression of ``automaton``.
+
+    Parameters
+    ----------
+    automaton : HybridAutomaton
+        The definition whose preparation (derivatives, surfaces, code) failed.
+
+    Returns
+    -------
+    ExpressionError
+        At the key of that expression within the automaton (``modes.on.flow.T``,
+        ``edges[0].guard``); the model file adds its name and ``automaton.``.
+    """
+    path, expr = max(_expressions(automaton), key=lambda item: _depth(item[1]))
+    return ExpressionError(
+        f"nested too deeply ({_depth(expr)} levels of sympy terms) for the symbolic work of a "
+        f"run (derivatives, surfaces, code): Python's stack ran out; write it with fewer "
+        f"nested calls",
+        path,
+    )
 
 
 class Definition:
