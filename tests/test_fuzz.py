@@ -30,7 +30,6 @@ import math
 import os
 import re
 import shutil
-import signal
 import sys
 import tempfile
 import time
@@ -40,7 +39,7 @@ from dataclasses import dataclass, field
 
 import pytest
 import sympy as sp
-from conftest import EXAMPLES
+from conftest import EXAMPLES, time_limit
 from hypothesis import HealthCheck, Phase, given, seed, settings
 from hypothesis import strategies as st
 from sympy.logic.boolalg import Boolean
@@ -161,22 +160,6 @@ def no_side_effects():
     finally:
         _WATCHING.pop()
     assert not seen, f"side effects while parsing: {seen}"
-
-
-@contextlib.contextmanager
-def time_limit(seconds: float):
-    """Raise ``TimeoutError`` in the block after ``seconds`` (main thread, POSIX)."""
-
-    def expired(signum, frame):
-        raise TimeoutError(f"still running after {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 # -- hostile expressions --------------------------------------------------------------------------
