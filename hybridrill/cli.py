@@ -43,6 +43,7 @@ from .io.files import naming
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
 from .options import BACKENDS, METHODS, SOLVERS
+from .result import sample_count
 from .trace import mode_text
 
 __all__ = ["main", "build_parser"]
@@ -273,6 +274,12 @@ def _run(args) -> int:
         raise ModelError("--dt goes with --csv FILE")
     model = _load(args)
     parameters = _parameters(model, args.assignments)
+    t_end = args.t_end if args.t_end is not None else model.t_end
+    if args.csv and t_end is not None and math.isfinite(t_end):  # before a long run
+        try:
+            sample_count(max(t_end - model.t_start, 0.0), args.dt)
+        except ValueError as exc:
+            raise ModelError(f"--dt {args.dt:g}: {exc}") from None
     if args.no_trajectory and args.csv:
         raise ModelError("--csv needs the trajectory; it cannot go with --no-trajectory")
     recorder = None
@@ -438,6 +445,14 @@ def _plot(args) -> int:
     return code
 
 
+def _processors() -> int:
+    """The processors this process may run on (its CPU affinity where the system tells it):
+    the most local processes ``sweep --jobs`` starts."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
+
+
 def _sweep(args) -> int:
     from tqdm import tqdm
 
@@ -446,6 +461,14 @@ def _sweep(args) -> int:
     model = _load(args)
     if args.jobs < 1:
         raise ModelError("--jobs must be at least 1")
+    processors = _processors()
+    if args.jobs > processors and not args.scheduler:
+        print(
+            f"hybridrill: warning: --jobs {args.jobs}: more than the {processors} processors "
+            f"this process may use; running {processors} local processes",
+            file=sys.stderr,
+        )
+        args.jobs = processors
     if args.plot:
         from .plotting import check_picture_path
 

@@ -9,7 +9,15 @@ from dataclasses import dataclass, field, fields
 
 from .errors import ModelError
 
-__all__ = ["BACKENDS", "COMPILED_METHODS", "METHODS", "SimulationOptions", "with_settings"]
+__all__ = [
+    "BACKENDS",
+    "COMPILED_METHODS",
+    "MAX_STEPS",
+    "METHODS",
+    "SimulationOptions",
+    "check_span",
+    "with_settings",
+]
 
 METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 """The integration methods of :func:`scipy.integrate.solve_ivp`."""
@@ -20,6 +28,10 @@ the event rules are the same compiled code for both."""
 
 COMPILED_METHODS = ("RK45", "DOP853")
 """The methods of the compiled backend."""
+MAX_STEPS = 10**9
+"""The most steps a run's span may need at its smallest allowed step: ``(t_end - t_start) /
+max_step`` (the event-driven solver) or ``/ dt`` (the time-stepping one). A run beyond it
+would not end in a lifetime (and would fill memory first): refused before it starts."""
 SOLVERS = ("events", "stepping")
 """The solvers: the event-driven loop, or the time-stepping one (``SimulationOptions.solver``)."""
 
@@ -166,3 +178,30 @@ def with_settings(
         values.update(settings)
         options = SimulationOptions(**values)
     return options
+
+
+def check_span(options: SimulationOptions, t_start: float, t_end: float) -> None:
+    """Refuse a run whose span needs more than :data:`MAX_STEPS` steps of the smallest step
+    ``options`` allow (``max_step``, or ``dt`` of the time-stepping solver).
+
+    Parameters
+    ----------
+    options : SimulationOptions
+    t_start, t_end : float
+        The span, finite, ``t_start < t_end``.
+
+    Raises
+    ------
+    ModelError
+        At the key of the step setting (``max_step`` or ``dt``), naming the span and the limit.
+    """
+    name = "dt" if options.solver == "stepping" else "max_step"
+    step = getattr(options, name)
+    steps = (t_end - t_start) / step
+    if steps > MAX_STEPS:
+        raise ModelError(
+            f"a span of {t_end - t_start:g} s (t_start {t_start:g} to t_end {t_end:g}) over "
+            f"{name} = {step:g} s is {steps:.3g} steps, more than {MAX_STEPS:.0e} "
+            f"(hybridrill.options.MAX_STEPS); take a shorter span or a larger {name}",
+            (name,),
+        )

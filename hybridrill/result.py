@@ -18,7 +18,43 @@ import numpy as np
 from .automaton import Automaton
 from .trace import ModeTrace
 
-__all__ = ["Piece", "Trajectory", "Counters", "Result"]
+__all__ = ["MAX_SAMPLES", "Piece", "Trajectory", "Counters", "Result", "sample_count"]
+
+MAX_SAMPLES = 10_000_000
+"""The most samples :meth:`Result.sample` takes (``run --csv FILE --dt DT``): some 80 MB a
+signal; a span over ``dt`` beyond it is refused before anything is allocated."""
+
+
+def sample_count(span: float, dt: float) -> int:
+    """The number of samples ``t_start + k*dt`` in a span of ``span`` (``span`` itself is one
+    when it is a multiple of ``dt``).
+
+    Parameters
+    ----------
+    span : float
+        ``t_final - t_start``, 0 or more.
+    dt : float
+        The sampling interval, positive and finite.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ValueError
+        If ``dt`` is not a positive finite number, or the count is above :data:`MAX_SAMPLES`
+        (before anything is allocated).
+    """
+    if not (dt > 0 and math.isfinite(dt)):
+        raise ValueError(f"dt must be a positive number, got {dt!r}")
+    count = math.floor(span / dt * (1 + 1e-12)) + 1
+    if count > MAX_SAMPLES:
+        raise ValueError(
+            f"a span of {span:g} s sampled every {dt:g} s is {count:.3g} samples, more than "
+            f"{MAX_SAMPLES:,} (hybridrill.result.MAX_SAMPLES); take a larger dt"
+        )
+    return count
 
 
 @dataclass(frozen=True)
@@ -329,13 +365,16 @@ class Result:
             Shape ``(n_states, len(times))``.
         modes : list
             The mode active at each time.
+
+        Raises
+        ------
+        ValueError
+            If ``dt`` is not positive and finite, the samples would be more than
+            :data:`MAX_SAMPLES`, or the run has no trajectory.
         """
-        if not (dt > 0 and math.isfinite(dt)):
-            raise ValueError(f"dt must be a positive number, got {dt!r}")
+        count = sample_count(self.t_final - self.t_start, dt)
         if not len(self.trajectory):
             raise ValueError("the run has no trajectory to sample (it stopped at its start)")
-        span = self.t_final - self.t_start
-        count = int(math.floor(span / dt * (1 + 1e-12))) + 1
         times = self.t_start + dt * np.arange(count)
         times[-1] = min(times[-1], self.t_final)
         return times, self.trajectory(times), [self.trace.mode_at(x) for x in times]

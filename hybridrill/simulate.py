@@ -37,7 +37,7 @@ from .engine.layout import Layout, layout_of
 from .engine.loop import advance, flow_at, step_events
 from .engine.stepping import advance_stepping
 from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
-from .options import COMPILED_METHODS, METHODS, SimulationOptions, with_settings
+from .options import COMPILED_METHODS, METHODS, SimulationOptions, check_span, with_settings
 from .result import Counters, Interpolants, Piece, Result, Trajectory
 from .trace import ModeTrace, StateHistory, mode_text
 
@@ -94,7 +94,8 @@ def simulate(
     Raises
     ------
     ModelError
-        For an unknown parameter, state or setting, or a non-finite value.
+        For an unknown parameter, state or setting, a non-finite value, or a span of more
+        than :data:`~hybridrill.options.MAX_STEPS` steps of ``max_step`` (or ``dt``).
     ZenoError
         When the event limits are hit (:class:`~hybridrill.errors.ChatteringError` when the flow
         chatters on a discontinuity surface); ``exc.result`` holds the partial result.
@@ -114,6 +115,7 @@ def simulate(
     """
     options = with_settings(options, settings)
     t_start, t_end = _span(t_start, t_end)
+    check_span(options, t_start, t_end)
     run = _Run(automaton, t_start, t_end, parameters, initial_state, initial_mode, options)
     run.observe = observe
     return run.execute()
@@ -154,6 +156,7 @@ def simulate_many(
     """
     options = with_settings(options, settings)
     t_start, t_end = _span(t_start, t_end)
+    check_span(options, t_start, t_end)
     runs = [
         _Run(automaton, t_start, t_end, p, initial_state, initial_mode, options)
         for p in parameter_sets

@@ -45,7 +45,11 @@ try:
 except ImportError:  # pragma: no cover - not POSIX: sweeps are not locked
     fcntl = None  # type: ignore[assignment]
 
-__all__ = ["Grid", "parse_grid", "Sweep", "run_point", "run_points", "read_rows"]
+__all__ = ["MAX_GRID_POINTS", "Grid", "parse_grid", "Sweep", "run_point", "run_points", "read_rows"]
+
+MAX_GRID_POINTS = 1_000_000
+"""The most points of a sweep (the product of its grids' sizes): a larger grid is refused
+before its points are built."""
 
 FIXED_COLUMNS = ("status", "classification", "message", "t_final", "n_events", "wall_s")
 METRIC_COLUMNS = (
@@ -103,7 +107,8 @@ def parse_grid(text: str) -> Grid:
     Raises
     ------
     ModelError
-        If the text is not of that form, or ``N`` is not a positive integer.
+        If the text is not of that form, ``N`` is not a positive integer, or ``N`` is above
+        :data:`MAX_GRID_POINTS` (before the values are built).
     """
     name, sep, spec = text.partition("=")
     name = name.strip()
@@ -118,9 +123,13 @@ def parse_grid(text: str) -> Grid:
             low, high, count = float(parts[0]), float(parts[1]), int(parts[2])
             if count < 1 or not (math.isfinite(low) and math.isfinite(high)):
                 raise ValueError
+            if count > MAX_GRID_POINTS:  # before the values are built
+                raise OverflowError
             values = tuple(float(v) for v in np.linspace(low, high, count))
         else:
             raise ValueError
+    except OverflowError:
+        raise ModelError(_too_many(repr(text), int(parts[2]))) from None
     except ValueError:
         raise ModelError(
             f"--grid {text!r}: expected NAME=A:B:N (N evenly spaced values from finite A to "
@@ -129,6 +138,13 @@ def parse_grid(text: str) -> Grid:
     if not all(math.isfinite(v) for v in values):
         raise ModelError(f"--grid {text!r}: the values must be finite")
     return Grid(name, values)
+
+
+def _too_many(what: str, count: int) -> str:
+    return (
+        f"--grid {what}: {count:,} points, more than {MAX_GRID_POINTS:,} "
+        "(hybridrill.sweep.MAX_GRID_POINTS); sweep fewer values"
+    )
 
 
 def point_key(values: Iterable[float | str]) -> tuple[str, ...]:
@@ -492,6 +508,10 @@ class Sweep:
         model = _model(self.model_path)
         self.model_sha256 = _sha256(self.model_path)
         names = [g.name for g in self.grids]
+        count = math.prod(len(g.values) for g in self.grids)
+        if count > MAX_GRID_POINTS:
+            sizes = " x ".join(f"{g.name} {len(g.values)}" for g in self.grids)
+            raise ModelError(_too_many(sizes, count))
         if len(set(names)) != len(names):
             raise ModelError(f"a parameter appears in two --grid options: {names}")
         for name in (*names, *self.fixed):

@@ -1,7 +1,8 @@
 """Hostile and broken input at the command line (issue 16): saved runs given to ``analyze``,
 files that cannot be written, pictures matplotlib cannot draw, schedulers that are not there,
-and two runs writing one ``--csv`` file. Every case ends in exit code 2 and one line of
-hybridrill's own words naming the file (and the key), never a traceback."""
+two runs writing one ``--csv`` file, and sizes beyond their bounds (samples, grids, steps,
+files read, workers), refused before anything is allocated. Every case ends in exit code 2 and
+one line of hybridrill's own words naming the file (and the key), never a traceback."""
 
 import copy
 import errno
@@ -9,12 +10,14 @@ import json
 import os
 
 import pytest
-from conftest import EXAMPLES
+from conftest import EXAMPLES, time_limit
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import hybridrill.io.files
-from hybridrill import load_model
+import hybridrill.result
+import hybridrill.sweep
+from hybridrill import ModelError, load_model
 from hybridrill.cli import main
 from hybridrill.io.results import write_csv
 
@@ -272,3 +275,170 @@ def test_failed_csv_write_leaves_no_temporary_file(tmp_path, monkeypatch):
         write_csv(tmp_path / "run.csv", result, 0.5)
     assert caught.value.filename == str(tmp_path / "run.csv")
     assert list(tmp_path.iterdir()) == []
+
+
+# -- sizes: refused before anything is allocated ---------------------------------------------------
+@pytest.fixture
+def no_run(monkeypatch):
+    """Fail if a model is simulated: a refusal must come before the run."""
+
+    def simulate(*args, **kwargs):
+        raise AssertionError("the model was simulated before the refusal")
+
+    monkeypatch.setattr("hybridrill.model.Model.simulate", simulate)
+
+
+def test_csv_samples_beyond_the_bound_are_refused_before_the_run(tmp_path, capsys, no_run):
+    out = tmp_path / "run.csv"
+    with time_limit(10):
+        line = refused(
+            capsys, "--dt 1e-12: a span of 60 s sampled every 1e-12 s is 6e+13 samples", "run",
+            THERMOSTAT, "--csv", out, "--dt", "1e-12",
+        )  # fmt: skip
+    assert "more than 10,000,000 (hybridrill.result.MAX_SAMPLES)" in line
+    assert not out.exists()
+    refused(capsys, "--dt 1e-06: a span of 1e+06 s", *("run", THERMOSTAT, "--t-end", "1e6"),
+            *("--csv", out, "--dt", "1e-6"))  # fmt: skip
+
+
+def test_result_sample_counts_before_allocating(monkeypatch):
+    result = load_model(THERMOSTAT).simulate(t_end=1.0, backend="scipy")
+    with time_limit(5), pytest.raises(ValueError, match="more than 10,000,000"):
+        result.sample(1e-300)  # 1e300 samples: refused before numpy is asked
+    monkeypatch.setattr(hybridrill.result, "MAX_SAMPLES", 11)
+    assert len(result.sample(0.1)[0]) == 11  # at the bound
+    with pytest.raises(ValueError, match="12 samples, more than 11"):
+        result.sample(0.09)
+
+
+def test_a_grid_beyond_the_bound_is_refused_before_its_points_are_built(
+    tmp_path, capsys, monkeypatch, no_run
+):
+    out = tmp_path / "r.csv"
+    with time_limit(10):
+        line = refused(
+            capsys, "--grid 'q=4:20:1000000000': 1,000,000,000 points, more than 1,000,000",
+            "sweep", THERMOSTAT, "--grid", "q=4:20:1000000000", "--out", out,
+        )  # fmt: skip
+    assert "hybridrill.sweep.MAX_GRID_POINTS" in line
+    monkeypatch.setattr(hybridrill.sweep, "MAX_GRID_POINTS", 12)
+    monkeypatch.setattr(hybridrill.sweep.Sweep, "points", None)  # never built
+    assert len(hybridrill.sweep.parse_grid("q=1:2:12").values) == 12
+    refused(capsys, "--grid q 3 x a 5: 15 points, more than 12", "sweep", THERMOSTAT,
+            *("--grid", "q=1:2:3", "--grid", "a=0.1:0.2:5", "--out", out))  # fmt: skip
+    assert sorted(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "setting, args, message",
+    [
+        ("max_step = 1e-300", [], "max_step: a span of 60 s (t_start 0 to t_end 60) over "
+         "max_step = 1e-300 s is 6e+301 steps, more than 1e+09 (hybridrill.options.MAX_STEPS)"),
+        ("max_step = 1e-3", ["--t-end", "1e300"], "max_step: a span of 1e+300 s"),
+        ("", ["--solver", "stepping", "--step", "1e-12"], "dt: a span of 60 s (t_start 0 to "
+         "t_end 60) over dt = 1e-12 s is 6e+13 steps"),
+    ],
+)  # fmt: skip
+def test_a_span_of_too_many_steps_is_refused_naming_the_setting(
+    tmp_path, capsys, setting, args, message
+):
+    path = tmp_path / "m.toml"
+    path.write_text(open(THERMOSTAT).read().replace("t_end = 60.0", f"t_end = 60.0\n{setting}"))
+    with time_limit(10):
+        refused(capsys, message, "run", path, "--backend", "scipy", *args)
+
+
+def test_simulate_refuses_a_span_of_too_many_steps():
+    model = load_model(THERMOSTAT)
+    with time_limit(10), pytest.raises(ModelError, match="MAX_STEPS") as caught:
+        model.simulate(t_end=1e300, max_step=1.0, backend="scipy")
+    assert caught.value.key == "max_step"
+    with pytest.raises(ModelError, match=r"1e-12 s is 6e\+13 steps") as caught:
+        model.simulate(solver="stepping", dt=1e-12)
+    assert caught.value.key == "dt"
+
+
+@pytest.fixture
+def no_open(monkeypatch):
+    """Fail if a file is opened: a refusal must come from its status alone."""
+
+    def opened(*args, **kwargs):
+        raise AssertionError(f"opened {args[0]}")
+
+    monkeypatch.setattr(hybridrill.io.files.os, "open", opened)
+
+
+def _fifo(tmp_path):
+    path = tmp_path / "fifo"
+    os.mkfifo(path)
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "where, message",
+    [
+        (lambda tmp: "/dev/zero", "not a regular file"),
+        (_fifo, "not a regular file"),
+        (lambda tmp: str(tmp), "not a regular file"),
+    ],
+    ids=["device", "fifo", "folder"],
+)
+@pytest.mark.parametrize(
+    "command, what",
+    [(["check"], "the model file"), (["run"], "the model file"), (["analyze"], "the result")],
+)
+def test_files_that_are_not_regular_are_refused_unread(tmp_path, capsys, where, message,
+                                                       command, what, no_open):  # fmt: skip
+    path = where(tmp_path)
+    with time_limit(10):  # a FIFO read would block, /dev/zero would fill memory
+        line = refused(capsys, message, *command, path)
+    assert line == f"hybridrill: error: {path}: cannot read {what}: {line.split(': ', 4)[-1]}"
+
+
+@pytest.mark.parametrize(
+    "command, size, what",
+    [("check", 16 << 20, "the model file"), ("analyze", 256 << 20, "the result")],
+)
+def test_files_beyond_their_bound_are_refused_unread(tmp_path, capsys, command, size, what):
+    path = tmp_path / "big"
+    with open(path, "wb") as handle:  # sparse: no data written
+        handle.truncate(size + 1)
+    line = refused(capsys, f"cannot read {what}: larger than {size} bytes ({size + 1})",
+                   command, path)  # fmt: skip
+    assert line.startswith(f"hybridrill: error: {path}: ") and line.endswith(
+        f"the limit is {size >> 20} MiB"
+    )
+
+
+def test_a_file_that_grows_past_its_bound_is_read_no_further(tmp_path, monkeypatch):
+    path = tmp_path / "m.toml"
+    path.write_text("x" * 100)
+    real_stat = os.stat
+    monkeypatch.setattr(hybridrill.io.files.os, "stat", lambda p: real_stat(tmp_path / "empty"))
+    (tmp_path / "empty").write_text("")  # its size as measured: 0
+    with pytest.raises(ModelError, match="larger than 10 bytes") as caught:
+        hybridrill.io.files.read_limited(path, 10, "the model file")
+    assert caught.value.file == str(path)
+
+
+def test_more_jobs_than_processors_are_clamped_with_a_warning(tmp_path, capsys, monkeypatch):
+    started = []
+    real = hybridrill.sweep.Sweep.run
+
+    def counted(self, jobs=1, scheduler=None, progress=None):
+        started.append(jobs)
+        return real(self, jobs, scheduler, progress)
+
+    monkeypatch.setattr(hybridrill.sweep.Sweep, "run", counted)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    out = tmp_path / "r.csv"
+    code, _, err = run(capsys, "sweep", THERMOSTAT, "--grid", "q=10:12:2", "--t-end", "1",
+                       "--backend", "scipy", "--jobs", "40", "--out", out)  # fmt: skip
+    assert code == 0, err
+    assert started == [1]
+    assert err.splitlines()[0] == (
+        "hybridrill: warning: --jobs 40: more than the 1 processors this process may use; "
+        "running 1 local processes"
+    )
+    assert len(out.read_text().splitlines()) == 3

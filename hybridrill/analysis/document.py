@@ -7,6 +7,7 @@ import math
 import os
 
 from ..errors import ModelFileError
+from ..io.files import MAX_DOCUMENT_BYTES, read_limited
 from .compare import first_divergence, metric_differences
 from .phases import Phase, phases_from_segments, trace_statistics
 
@@ -25,15 +26,15 @@ def load_run_document(path: str | os.PathLike) -> dict:
     Raises
     ------
     ModelFileError
-        If the file cannot be read, is not UTF-8 JSON (or is nested too deeply to read), or is
-        not such a document; the message names the file and the key at fault.
+        If the file cannot be read, is not a regular file, is larger than
+        :data:`~hybridrill.io.files.MAX_DOCUMENT_BYTES` (256 MiB), is not UTF-8 JSON (or is
+        nested too deeply to read), or is not such a document; the message names the file and
+        the key at fault.
     """
     name = os.fspath(path)
+    raw = read_limited(name, MAX_DOCUMENT_BYTES, "the result")
     try:
-        with open(name, encoding="utf-8") as handle:
-            document = json.load(handle)
-    except OSError as exc:
-        raise ModelFileError(f"cannot read the result: {exc.strerror}", (), name) from None
+        document = json.loads(raw.decode("utf-8"))
     except UnicodeDecodeError as exc:
         raise ModelFileError(
             f"not a JSON document: byte {exc.start} is not UTF-8 text", (), name

@@ -49,6 +49,7 @@ from ..model import Model
 from ..options import SimulationOptions
 from .automaton_table import read_automaton, required_table
 from .components_table import read_graph
+from .files import MAX_MODEL_BYTES, read_limited
 from .schema import Table
 from .string_table import LAST_CELL, read_string
 
@@ -79,18 +80,16 @@ def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | Non
     Raises
     ------
     ModelFileError
-        If the file cannot be read, is not valid TOML, or does not follow the schema.
+        If the file cannot be read, is not a regular file, is larger than
+        :data:`~hybridrill.io.files.MAX_MODEL_BYTES` (16 MiB), is not valid TOML, or does not
+        follow the schema.
     ExpressionError
         If an expression does not parse or uses an unknown symbol.
 
     Both are :class:`~hybridrill.errors.ModelError`; the message names the file and the key.
     """
     name = os.fspath(path)
-    try:
-        with open(name, "rb") as handle:
-            raw = handle.read()
-    except OSError as exc:
-        raise ModelFileError(f"cannot read the model file: {exc.strerror}", (), name) from None
+    raw = read_limited(name, MAX_MODEL_BYTES, "the model file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
