@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import hybridrill.io.files
+import hybridrill.reading
 import hybridrill.result
 import hybridrill.sweep
 from hybridrill import ModelError, load_model
@@ -365,7 +366,7 @@ def no_open(monkeypatch):
     def opened(*args, **kwargs):
         raise AssertionError(f"opened {args[0]}")
 
-    monkeypatch.setattr(hybridrill.io.files.os, "open", opened)
+    monkeypatch.setattr(hybridrill.reading.os, "open", opened)
 
 
 def _fifo(tmp_path):
@@ -414,10 +415,10 @@ def test_a_file_that_grows_past_its_bound_is_read_no_further(tmp_path, monkeypat
     path = tmp_path / "m.toml"
     path.write_text("x" * 100)
     real_stat = os.stat
-    monkeypatch.setattr(hybridrill.io.files.os, "stat", lambda p: real_stat(tmp_path / "empty"))
+    monkeypatch.setattr(hybridrill.reading.os, "stat", lambda p: real_stat(tmp_path / "empty"))
     (tmp_path / "empty").write_text("")  # its size as measured: 0
     with pytest.raises(ModelError, match="larger than 10 bytes") as caught:
-        hybridrill.io.files.read_limited(path, 10, "the model file")
+        hybridrill.reading.read_limited(path, 10, "the model file")
     assert caught.value.file == str(path)
 
 

@@ -7,7 +7,7 @@ import math
 import os
 
 from ..errors import ModelFileError
-from ..io.files import MAX_DOCUMENT_BYTES, read_limited
+from ..reading import MAX_DOCUMENT_BYTES, read_limited
 from .compare import first_divergence, metric_differences
 from .phases import Phase, phases_from_segments, trace_statistics
 
@@ -27,7 +27,7 @@ def load_run_document(path: str | os.PathLike) -> dict:
     ------
     ModelFileError
         If the file cannot be read, is not a regular file, is larger than
-        :data:`~hybridrill.io.files.MAX_DOCUMENT_BYTES` (256 MiB), is not UTF-8 JSON (or is
+        :data:`~hybridrill.reading.MAX_DOCUMENT_BYTES` (256 MiB), is not UTF-8 JSON (or is
         nested too deeply to read), or is not such a document; the message names the file and
         the key at fault.
     """

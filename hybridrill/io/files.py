@@ -1,6 +1,6 @@
-"""Reading and writing files safely: reading only regular files and at most a bound of bytes
-(:func:`read_limited`); writing under a unique temporary name renamed into place, and with the
-name of the file in every :class:`OSError` raised while writing it."""
+"""Writing files safely: under a unique temporary name renamed into place, and with the name of
+the file in every :class:`OSError` raised while writing it (reading them:
+:mod:`hybridrill.reading`)."""
 
 from __future__ import annotations
 
@@ -11,71 +11,7 @@ import tempfile
 from collections.abc import Iterator
 from typing import TextIO
 
-from ..errors import ModelFileError
-
-__all__ = ["MAX_MODEL_BYTES", "MAX_DOCUMENT_BYTES", "naming", "read_limited", "replace_atomically"]
-
-MAX_MODEL_BYTES = 16 << 20
-"""The largest model file read (16 MiB): the largest example is some 10 KB."""
-MAX_DOCUMENT_BYTES = 256 << 20
-"""The largest saved run (``hybridrill run --json``) that ``analyze`` reads (256 MiB)."""
-
-
-def read_limited(path: str | os.PathLike, limit: int, what: str) -> bytes:
-    """The bytes of the regular file ``path``, refused before reading if it is larger than
-    ``limit`` or not a regular file (a FIFO would block, ``/dev/zero`` never ends).
-
-    The file is opened without blocking and checked again once open (it may have been
-    replaced since), and at most ``limit`` bytes are read whatever its size said.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The file.
-    limit : int
-        The most bytes accepted (:data:`MAX_MODEL_BYTES`, :data:`MAX_DOCUMENT_BYTES`).
-    what : str
-        What the file is, for messages (``"the model file"``).
-
-    Returns
-    -------
-    bytes
-
-    Raises
-    ------
-    ModelFileError
-        If the file cannot be read, is not a regular file or is larger than ``limit``; the
-        message names the file.
-    """
-    name = os.fspath(path)
-
-    def refuse(mode: int, size: int) -> None:
-        if not stat.S_ISREG(mode):
-            raise ModelFileError(
-                f"cannot read {what}: not a regular file (a FIFO, a device or a folder)",
-                (),
-                name,
-            )
-        if size > limit:
-            raise ModelFileError(
-                f"cannot read {what}: larger than {limit} bytes ({size}); the limit is "
-                f"{limit >> 20} MiB",
-                (),
-                name,
-            )
-
-    try:
-        status = os.stat(name)
-        refuse(status.st_mode, status.st_size)
-        descriptor = os.open(name, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-        with open(descriptor, "rb") as handle:
-            status = os.fstat(descriptor)
-            refuse(status.st_mode, status.st_size)
-            data = handle.read(limit + 1)
-    except OSError as exc:
-        raise ModelFileError(f"cannot read {what}: {exc.strerror or exc}", (), name) from None
-    refuse(stat.S_IFREG, len(data))  # grown since it was measured
-    return data
+__all__ = ["naming", "replace_atomically"]
 
 
 @contextlib.contextmanager

@@ -47,9 +47,9 @@ from typing import cast
 from ..errors import ModelError, ModelFileError
 from ..model import Model
 from ..options import SimulationOptions
+from ..reading import MAX_MODEL_BYTES, read_limited
 from .automaton_table import read_automaton, required_table
 from .components_table import read_graph
-from .files import MAX_MODEL_BYTES, read_limited
 from .schema import Table
 from .string_table import LAST_CELL, read_string
 
@@ -81,7 +81,7 @@ def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | Non
     ------
     ModelFileError
         If the file cannot be read, is not a regular file, is larger than
-        :data:`~hybridrill.io.files.MAX_MODEL_BYTES` (16 MiB), is not valid TOML, or does not
+        :data:`~hybridrill.reading.MAX_MODEL_BYTES` (16 MiB), is not valid TOML, or does not
         follow the schema.
     ExpressionError
         If an expression does not parse or uses an unknown symbol.
