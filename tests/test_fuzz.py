@@ -30,7 +30,6 @@ import math
 import os
 import re
 import shutil
-import signal
 import sys
 import tempfile
 import time
@@ -40,7 +39,7 @@ from dataclasses import dataclass, field
 
 import pytest
 import sympy as sp
-from conftest import EXAMPLES
+from conftest import EXAMPLES, time_limit
 from hypothesis import HealthCheck, Phase, given, seed, settings
 from hypothesis import strategies as st
 from sympy.logic.boolalg import Boolean
@@ -163,22 +162,6 @@ def no_side_effects():
     assert not seen, f"side effects while parsing: {seen}"
 
 
-@contextlib.contextmanager
-def time_limit(seconds: float):
-    """Raise ``TimeoutError`` in the block after ``seconds`` (main thread, POSIX)."""
-
-    def expired(signum, frame):
-        raise TimeoutError(f"still running after {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-
-
 # -- hostile expressions --------------------------------------------------------------------------
 KNOWN = ["x", "y", "k", "t", "pi"]
 UNKNOWN = [
@@ -251,6 +234,7 @@ def _special():
                 "x\n+1", "x;1", "# comment", "\\x", "x\0", "\ufeffx", "ℌ", "ﬁ", "x\u200b",
                 "(x**100)**100", "exp(exp(exp(1000)))", "exp(1e308)", "cosh(1e308)",
                 "exp(1000)", "10.0**400", "1/0", "log(0)", "sqrt(-1)", "asin(2)",
+                "sin(exp(exp(100)))", "x + cos(exp(exp(50)))", "where(x < 1, tan(exp(exp(9))), 0)",
                 "atan2(0, 0)", "tan(pi/2)", "0**-1", "(-8)**(1/3)", "x/0.0",
             ]
         ),
@@ -732,11 +716,42 @@ def test_an_integer_too_long_to_read_is_invalid_toml():
 
 # -- constants and sizes the parser must refuse or bound -----------------------------------------
 @pytest.mark.parametrize(
-    "text", ["exp(exp(exp(1000)))", "exp(1e308)", "cosh(1e308)", "x + sinh(1e308)"]
-)
+    "text",
+    [
+        "exp(exp(exp(1000)))",
+        "exp(1e308)",
+        "cosh(1e308)",
+        "x + sinh(1e308)",
+        "sin(exp(exp(100)))",
+        "x*cos(exp(exp(50))) + 1",
+        "tan(2*exp(exp(9)))",
+    ],
+)  # the last three took sympy's evalf forever (issue 16)
 def test_constants_too_large_for_floats_are_refused(text):
-    with pytest.raises(ExpressionError, match="cannot parse"):
+    """Refused quickly: a constant is evaluated only after its arguments were found finite
+    floats (sympy's evalf of the sine of exp(exp(100)) would never end)."""
+    start = time.perf_counter()
+    with time_limit(5.0), pytest.raises(ExpressionError, match="cannot parse") as caught:
         parse_expression(text, SYMBOLS, path=KEY, file=FILE)
+    assert time.perf_counter() - start < 1.0
+    assert caught.value.key == ".".join(KEY)
+
+
+def test_the_sine_of_a_large_finite_constant_is_accepted():
+    with time_limit(5.0):
+        assert abs(float(parse_expression("sin(exp(700))", SYMBOLS))) <= 1
+
+
+def test_check_of_a_constant_beyond_the_floats_ends_at_its_key(tmp_path, capsys):
+    from hybridrill.cli import main
+
+    path = tmp_path / "m.toml"
+    path.write_text(BASES["thermostat"].replace('q"', 'q + sin(exp(exp(100)))"', 1))
+    with time_limit(10.0):
+        assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"hybridrill: error: {path}: automaton.modes.on.flow.T: cannot parse")
+    assert "exp(exp(100)) is not a finite real number" in err and len(err.splitlines()) == 1
 
 
 def test_min_of_many_arguments_parses_in_bounded_time():
@@ -750,6 +765,37 @@ def test_min_of_many_arguments_parses_in_bounded_time():
     most = "min(" + ",".join(f"exp({i}*x)" for i in range(MAX_ARGUMENTS)) + ")"
     with time_limit(3.0):
         parse_expression(most, SYMBOLS)
+
+
+# -- what parses must not crash the run ------------------------------------------------------------
+DEEP = "sin(" * 150 + "T" + ")" * 150
+"""Within the parser's limits (MAX_DEPTH), deeper than sympy's recursion gets through."""
+
+
+@pytest.mark.parametrize(
+    "old, new, key",
+    [
+        ('guard = "T - high"', f'guard = "{DEEP} - high"', "automaton.edges[0].guard"),
+        ('+ q"', f'+ q + {DEEP}"', "automaton.modes.on.flow.T"),
+    ],
+    ids=["guard", "flow"],
+)
+def test_an_expression_too_deep_for_sympy_is_refused_at_its_key(tmp_path, capsys, old, new, key):
+    from hybridrill.cli import main
+
+    text = BASES["thermostat"].replace(old, new, 1)
+    model = loads_model(text, file=FILE)  # it parses: the symbolic work of a run fails
+    with time_limit(20), pytest.raises(ExpressionError) as caught:
+        model.simulate(t_end=1.0, backend="scipy")
+    assert_clean(caught.value)
+    assert caught.value.key == key and "nested too deeply (152 levels" in caught.value.message
+    path = tmp_path / "deep.toml"
+    path.write_text(text)
+    with time_limit(20):
+        code = main(["run", str(path), "--backend", "scipy", "--t-end", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and "Traceback" not in "\n".join(err)
+    assert err[-1].startswith(f"hybridrill: error: {path}: {key}: nested too deeply")
 
 
 # -- the numbers -----------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 """Writing files safely: under a unique temporary name renamed into place, and with the name of
-the file in every :class:`OSError` raised while writing it."""
+the file in every :class:`OSError` raised while writing it (reading them:
+:mod:`hybridrill.reading`)."""
 
 from __future__ import annotations
 

@@ -47,6 +47,7 @@ from typing import cast
 from ..errors import ModelError, ModelFileError, closest, did_you_mean
 from ..model import Model
 from ..options import SimulationOptions
+from ..reading import MAX_MODEL_BYTES, read_limited
 from .automaton_table import read_automaton, required_table
 from .components_table import read_graph
 from .schema import Table
@@ -79,18 +80,16 @@ def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | Non
     Raises
     ------
     ModelFileError
-        If the file cannot be read, is not valid TOML, or does not follow the schema.
+        If the file cannot be read, is not a regular file, is larger than
+        :data:`~hybridrill.reading.MAX_MODEL_BYTES` (16 MiB), is not valid TOML, or does not
+        follow the schema.
     ExpressionError
         If an expression does not parse or uses an unknown symbol.
 
     Both are :class:`~hybridrill.errors.ModelError`; the message names the file and the key.
     """
     name = os.fspath(path)
-    try:
-        with open(name, "rb") as handle:
-            raw = handle.read()
-    except OSError as exc:
-        raise ModelFileError(f"cannot read the model file: {exc.strerror}", (), name) from None
+    raw = read_limited(name, MAX_MODEL_BYTES, "the model file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
