@@ -13,7 +13,7 @@ The event-driven loop is timed on a shorter run of fewer cells (``--events-cells
 case in a child process beside each of this version's runs (the same machine, the same noise).
 
     python benchmarks/bench_field.py [--cells 1000] [--t-end 60] [--rpm 10 20 60]
-                                     [--against REV]
+                                     [--against REV] [--repeats N]
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ import json
 import os
 import pathlib
 import platform
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -103,6 +104,9 @@ def main() -> None:
     parser.add_argument("--events-cells", type=int, default=100)
     parser.add_argument("--events-t-end", type=float, default=10.0)
     parser.add_argument("--against", metavar="REV", help="an earlier version to run beside")
+    parser.add_argument(
+        "--repeats", type=int, default=1, help="runs of each version per rpm (the median shown)"
+    )
     args = parser.parse_args()
     earlier = None
     if args.against:
@@ -145,20 +149,27 @@ def _measure(args, earlier) -> None:
             f"{'upwind scheme (numba)':28s} {rpm:4.0f} {upwind:9.2f} {1.0:9.1f} {'-':>9s} "
             f"{summary(out[:, 0], out[:, 1], args.t_end)}  completed"
         )
-        wall, result, tau, status = run_hybridrill(
-            args.cells, rpm, args.t_end, solver="stepping", dt=dt
-        )
+        walls, olds = [], []
+        for _ in range(args.repeats):  # this version and the earlier one, in turn
+            wall, result, tau, status = run_hybridrill(
+                args.cells, rpm, args.t_end, solver="stepping", dt=dt
+            )
+            walls.append(wall)
+            if earlier is not None:
+                olds.append(run_earlier(earlier, args.cells, rpm, args.t_end))
+        wall = statistics.median(walls)
         print(
             f"{'hybridrill, time stepping':28s} {rpm:4.0f} {wall:9.2f} {wall / upwind:9.1f} "
             f"{result.counters.n_events:9d} {summary(result.trajectory.t, tau, args.t_end)}  "
-            f"{status}"
+            f"{status}; runs {', '.join(f'{w:.2f}' for w in walls)} s"
         )
         if earlier is not None:
-            old = run_earlier(earlier, args.cells, rpm, args.t_end)
+            old_walls = [o["wall"] for o in olds]
+            old = statistics.median(old_walls)
             print(
-                f"{args.against[:12] + ', time stepping':28s} {rpm:4.0f} {old['wall']:9.2f} "
-                f"{old['wall'] / upwind:9.1f} {old['events']:9d}  (this version: "
-                f"{old['wall'] / wall:.2f}x faster)"
+                f"{args.against[:12] + ', time stepping':28s} {rpm:4.0f} {old:9.2f} "
+                f"{old / upwind:9.1f} {olds[0]['events']:9d}  (this version: "
+                f"{old / wall:.2f}x faster); runs {', '.join(f'{w:.2f}' for w in old_walls)} s"
             )
     cells, t_end = args.events_cells, args.events_t_end
     print(f"\nthe event-driven loop against time stepping, {cells} cells, {t_end:g} s, 60 rpm:")
