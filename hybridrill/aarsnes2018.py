@@ -252,12 +252,16 @@ def reproduce(
     path = str(resources.files("hybridrill.models").joinpath(MODEL_FILE))
     grids = [("rpm", list(map_rpm)), ("f_rat", list(map_f_rat))]
     maps = []
-    for name, fixed in (
-        ("stiff PI (kp 38e3, ki 100e3)", {"cells": map_cells}),
-        ("soft: kp = Z = {kp:.0f}, ki = {ki:.0f}", {"cells": map_cells, **soft_gains(geometry)}),
+    soft = soft_gains(geometry)
+    for label, file, fixed in (
+        ("stiff PI (kp 38e3, ki 100e3)", "map_stiff.csv", {"cells": map_cells}),
+        (
+            f"soft: kp = Z = {soft['kp']:.0f}, ki = {soft['ki']:.0f}",
+            "map_soft.csv",
+            {"cells": map_cells, **soft},
+        ),
     ):
-        label = name.format(**fixed) if "{" in name else name
-        csv_path = os.path.join(out, "map_stiff.csv" if "stiff" in name else "map_soft.csv")
+        csv_path = os.path.join(out, file)
         progress(f"map of the {label} controller, {len(map_rpm) * len(map_f_rat)} points")
         rpm_values, f_values, classes, stuck = _map(
             path, csv_path, grids, fixed, jobs, progress, t_end
