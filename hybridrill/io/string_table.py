@@ -77,10 +77,11 @@ class _Values:
         names = sorted(s.name for s in expr.free_symbols)
         if structural:
             self.used.update(names)
-        try:
-            result = float(
-                sp.lambdify(names, expr, modules="math")(*(self.parameters[n] for n in names))
+        try:  # (dummify: a parameter named like a function does not shadow it)
+            function = sp.lambdify(
+                [self.symbols[n] for n in names], expr, modules="math", dummify=True
             )
+            result = float(function(*(self.parameters[n] for n in names)))
         except (ArithmeticError, ValueError, TypeError):
             result = math.nan
         if not math.isfinite(result):
