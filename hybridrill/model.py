@@ -14,7 +14,28 @@ from .graph import PortGraph
 from .result import Result
 from .simulate import SimulationOptions, simulate, simulate_many
 
-__all__ = ["Model"]
+__all__ = ["Analysis", "Model"]
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """What a model's ``[analysis]`` table says its stick-slip metrics measure.
+
+    Attributes
+    ----------
+    component : str or None
+        The component whose modes :attr:`stick_modes` are (``"main"`` for a raw automaton).
+    stick_modes : tuple of str or None
+        The component's stuck modes; ``()``: the model has none (no stick-slip metrics);
+        ``None``: the default (a Karnopp ``bit``'s ``stick``, a raw automaton's ``stick``).
+    speed : str or None
+        The speed signal of the metrics (a state, an output or an alias); ``None``: the
+        default (:func:`hybridrill.analysis.model_metrics`).
+    """
+
+    component: str | None = None
+    stick_modes: tuple[str, ...] | None = None
+    speed: str | None = None
 
 
 @dataclass(frozen=True)
@@ -43,6 +64,8 @@ class Model:
         The parameters that shape the model (the number of cells, a section's length): a new
         value of one needs a new model (:func:`~hybridrill.load_model` with ``parameters=``);
         :meth:`simulate` refuses them.
+    analysis : Analysis
+        The ``[analysis]`` table: the stuck modes and the speed the stick-slip metrics use.
     """
 
     name: str
@@ -55,6 +78,7 @@ class Model:
     outputs: Mapping[str, str] = field(default_factory=dict)
     string: StringLayout | None = None
     structural: frozenset[str] = frozenset()
+    analysis: Analysis = Analysis()
 
     def summary(self) -> str:
         """One line: the model's size."""

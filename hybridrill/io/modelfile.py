@@ -45,7 +45,7 @@ from dataclasses import fields
 from typing import cast
 
 from ..errors import ModelError, ModelFileError, closest, did_you_mean
-from ..model import Model
+from ..model import Analysis, Model
 from ..options import SimulationOptions
 from ..reading import MAX_MODEL_BYTES, read_limited
 from .automaton_table import read_automaton, required_table
@@ -152,9 +152,20 @@ def _read_model(top: Table, overrides: Mapping[str, float]) -> Model:
             raise ModelFileError(exc.message, ("components", *exc.path), top.file) from None
     _check_settings(settings, step, top.file)
     outputs = _read_outputs(top.take_table("outputs"), automaton, graph, layout)
+    analysis = _read_analysis(top, automaton, graph, outputs)
     top.finish()
     return Model(
-        name, automaton, t_end, t_start, settings, top.file, graph, outputs, layout, structural
+        name,
+        automaton,
+        t_end,
+        t_start,
+        settings,
+        top.file,
+        graph,
+        outputs,
+        layout,
+        structural,
+        analysis,
     )
 
 
@@ -192,6 +203,71 @@ def _read_outputs(table: Table | None, automaton, graph, layout) -> dict[str, st
             raise table.error(f"{target!r} is not {hint}; known: {', '.join(known)}", alias)
         aliases[alias] = target
     return aliases
+
+
+def _read_analysis(top: Table, automaton, graph, outputs: Mapping[str, str]) -> Analysis:
+    """``[analysis]``: the stuck modes (``stick_modes``) and the ``speed`` of the metrics."""
+    table = top.take_table("analysis")
+    if table is None:
+        return Analysis()
+    if "string" in top:
+        raise top.error(
+            "a model with a [string] is measured by its cells; [analysis] does not apply to it",
+            "analysis",
+        )
+    names = table.take_str_list("stick_modes")
+    speed = table.take_str("speed")
+    table.finish()
+    component, modes = None, None
+    if names is not None:
+        pairs = [_stick_mode(table, name, automaton, graph) for name in names]
+        components = list(dict.fromkeys(c for c, _ in pairs))
+        if len(components) > 1:
+            raise table.error(
+                f"expected the stuck modes of one component, got modes of {', '.join(components)}",
+                "stick_modes",
+            )
+        component = components[0] if components else None
+        modes = tuple(dict.fromkeys(m for _, m in pairs))
+    if speed is not None:
+        known = list(dict.fromkeys((*outputs, *automaton.states, *automaton.output_names)))
+        if speed not in known:
+            raise table.error(
+                f"unknown signal {speed!r}{did_you_mean(speed, known)}; expected a state, an "
+                f"output or an alias: {', '.join(known)}",
+                "speed",
+            )
+    return Analysis(component, modes, speed)
+
+
+def _stick_mode(table: Table, name: str, automaton, graph) -> tuple[str, str]:
+    """``(component, mode)`` of one entry of ``stick_modes``: a mode of the raw automaton
+    (component ``main``), or ``component.mode`` in the component form."""
+    if graph is None:
+        component, mode, modes = "main", name, list(automaton.modes)
+    else:
+        component, dot, mode = name.rpartition(".")
+        if not dot:
+            raise table.error(
+                f"expected a component's mode, component.mode (such as 'bit.stick'), got {name!r}",
+                "stick_modes",
+            )
+        if component not in graph.components:
+            known = list(graph.components)
+            raise table.error(
+                f"unknown component {component!r}{did_you_mean(component, known)} in {name!r}; "
+                f"the components: {', '.join(known)}",
+                "stick_modes",
+            )
+        modes = list(graph.components[component].automaton.modes)
+    if mode not in modes:
+        where = "the automaton" if graph is None else f"component {component!r}"
+        raise table.error(
+            f"unknown mode {mode!r}{did_you_mean(mode, modes)}; the modes of {where}: "
+            f"{', '.join(modes)}",
+            "stick_modes",
+        )
+    return component, mode
 
 
 def _read_simulation(table: Table | None):
