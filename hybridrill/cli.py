@@ -42,6 +42,7 @@ from .analysis import (
     compare_documents,
     load_run_document,
     model_metrics,
+    stick_modes,
 )
 from .compose import Composition
 from .errors import ModelError, SimulationStopped, did_you_mean
@@ -345,7 +346,7 @@ def _run(args) -> int:
     stepping = args.solver == "stepping" or (
         args.solver is None and model.settings.get("solver") == "stepping"
     )
-    if args.no_trajectory and "bit" in model.automaton.components and not stepping:
+    if args.no_trajectory and stick_modes(model) is not None and not stepping:
         recorder = Recorder(model, parameters, args.t_end, args.window)
     code = EXIT_OK
     try:
@@ -562,6 +563,13 @@ def _sweep(args) -> int:
                 f"(--grid X=A:B:N --grid Y=A:B:N), got {len(grids)} ({names})"
             )
     model = _load(args)
+    if args.plot and model.string is None and stick_modes(model) is None:
+        print(
+            f"hybridrill: warning: --plot {args.plot}: {args.model} names no stuck modes "
+            "([analysis] stick_modes): every point is not_applicable, the map has no stick-slip "
+            "metrics",
+            file=sys.stderr,
+        )
     sweep = Sweep(
         args.model,
         grids,

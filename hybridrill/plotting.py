@@ -191,6 +191,7 @@ CLASS_COLOURS: Mapping[str, str] = {
     "stuck": "#7f0000",
     "irregular": "#ff7f0e",
     "unfinished": "#7f7f7f",
+    "not_applicable": "#c6dbef",
 }
 """Colours of the run classes in stability maps."""
 

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from .analysis import model_metrics
+from .analysis import classify, model_metrics
 from .errors import ModelError, SimulationStopped
 from .io.files import naming, replace_atomically
 
@@ -262,7 +262,7 @@ def _row(model, result, window) -> dict:
     row.update(_flatten(metrics))
     row.update(
         status=result.status,
-        classification=metrics.get("classification", "unfinished"),
+        classification=metrics.get("classification") or classify(result, metrics),
         t_final=result.t_final,
         n_events=result.counters.n_events,
     )

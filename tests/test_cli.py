@@ -80,7 +80,10 @@ def test_run_json_has_the_stable_keys(capsys):
     assert doc["segments"][-1]["edge"] is None
     assert doc["n_events"] == len(doc["segments"]) - 1
     assert doc["final_state"]["phi_r"] == pytest.approx(300.0)
-    assert doc["metrics"] == {}
+    # a raw automaton's mode `stick` is its stuck mode; it names no speed ([analysis] speed)
+    metrics = doc["metrics"]
+    assert metrics["classification"] == "stick_slip" and metrics["window"] == [15.0, 30.0]
+    assert metrics["n_stick_phases"] == 1 and metrics["bit_speed_max"] is None
 
 
 def test_run_tolerances_and_method(capsys):

@@ -31,6 +31,7 @@ from .metrics import (
     drillstring_metrics,
     model_metrics,
     return_map,
+    stick_modes,
 )
 from .phases import (
     Phase,
@@ -52,6 +53,7 @@ __all__ = [
     "STEADY_SEVERITY",
     "Recorder",
     "return_map",
+    "stick_modes",
     "Phase",
     "classify",
     "compare_runs",

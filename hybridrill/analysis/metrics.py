@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -21,10 +22,11 @@ __all__ = [
     "classify",
     "model_metrics",
     "return_map",
+    "stick_modes",
     "Recorder",
 ]
 
-CLASSES = ("steady_slip", "stick_slip", "stuck", "irregular", "unfinished")
+CLASSES = ("steady_slip", "stick_slip", "stuck", "irregular", "unfinished", "not_applicable")
 """The classes of a run (see :func:`classify`)."""
 
 STEADY_SEVERITY = 0.05
@@ -49,7 +51,8 @@ def drillstring_metrics(
     window: tuple[float, float] | None = None,
     *,
     bit: str = "bit",
-    speed: str = "omega_b",
+    speed: str | None = "omega_b",
+    stuck: Sequence[str] = ("stick",),
     surface_speed: str | None = None,
     torques: Mapping[str, str] | None = None,
     aliases: Mapping[str, str] | None = None,
@@ -65,9 +68,12 @@ def drillstring_metrics(
     window : (float, float), optional
         ``(T0, T1)``; default :func:`default_window`.
     bit : str
-        The bit component.
-    speed : str
-        The bit speed signal (a state, an output, or an alias in ``aliases``).
+        The bit component (any component with stuck modes: ``main`` for a raw automaton).
+    speed : str or None
+        The bit speed signal (a state, an output, or an alias in ``aliases``); ``None``: the
+        speed keys are ``None``.
+    stuck : sequence of str
+        The component's stuck modes: the bit is stuck while in any of them.
     surface_speed : str, optional
         The surface (rotary table) speed, for the bit-to-surface speed ratio.
     torques : mapping, optional
@@ -81,8 +87,8 @@ def drillstring_metrics(
     Returns
     -------
     dict
-        ``window``; ``stick_slip`` (the bit enters ``stick`` at least once in the window),
-        ``stick_fraction`` (fraction of the window in ``stick``), ``n_stick_phases`` (stick
+        ``window``; ``stick_slip`` (the bit enters a stuck mode at least once in the window),
+        ``stick_fraction`` (fraction of the window stuck), ``n_stick_phases`` (stick
         onsets in the window), ``period`` (mean time between them; ``None`` if fewer than two)
         and ``period_cv`` (their coefficient of variation); ``bit_speed_max``,
         ``bit_speed_min``, ``bit_speed_mean``, ``severity`` (``(max - min)/(2*mean)``);
@@ -92,17 +98,41 @@ def drillstring_metrics(
     t0, t1 = clip_window(result, window)
     steps = result.t[(result.t >= t0) & (result.t <= t1)]
     times = np.union1d(np.linspace(t0, t1, samples), steps)
-    names = [speed, *([surface_speed] if surface_speed else []), *(torques or {}).values()]
-    values = signals(result, list(dict.fromkeys(names)), times, aliases)
-    return _metrics(result, (t0, t1), bit, times, values, speed, surface_speed, torques)
+    choice = _Choice(bit, tuple(stuck), speed, surface_speed, dict(torques or {}))
+    values = signals(result, choice.names, times, aliases)
+    return _metrics(result, (t0, t1), choice, times, values)
 
 
-def _metrics(result, window, bit, times, values, speed, surface_speed, torques) -> dict:
-    """The metrics from the bit's phases and the signals sampled over the window."""
+@dataclass(frozen=True)
+class _Choice:
+    """What a model's stick-slip metrics measure: a component's stuck modes and the signals."""
+
+    component: str
+    stuck: tuple[str, ...]
+    speed: str | None
+    surface: str | None
+    torques: dict[str, str]
+
+    @property
+    def names(self) -> list[str]:
+        """The signals to sample."""
+        speeds = [s for s in (self.speed, self.surface) if s]
+        return list(dict.fromkeys([*speeds, *self.torques.values()]))
+
+
+def _metrics(result, window, choice: _Choice, times, values) -> dict:
+    """The metrics from the stuck component's phases and the signals sampled over the window."""
     t0, t1 = window
-    stats = trace_statistics(component_phases(result.trace, bit), (t0, t1))
+    phases = component_phases(result.trace, choice.component, choice.stuck)
+    stats = trace_statistics(phases, (t0, t1))
     onsets = stats["stick_onsets"]
-    high, low, mean = _extremes_and_mean(values[speed], times)
+    high: float | None = None
+    low: float | None = None
+    mean: float | None = None
+    severity = None
+    if choice.speed is not None:
+        high, low, mean = _extremes_and_mean(values[choice.speed], times)
+        severity = (high - low) / (2 * mean) if mean != 0 else None
     metrics = {
         "window": [float(t0), float(t1)],
         "stick_slip": bool(onsets),
@@ -113,12 +143,12 @@ def _metrics(result, window, bit, times, values, speed, surface_speed, torques) 
         "bit_speed_max": high,
         "bit_speed_min": low,
         "bit_speed_mean": mean,
-        "severity": (high - low) / (2 * mean) if mean != 0 else None,
+        "severity": severity,
     }
-    if surface_speed:
-        _, _, surface = _extremes_and_mean(values[surface_speed], times)
-        metrics["speed_ratio"] = high / surface if surface != 0 else None
-    for name, signal in (torques or {}).items():
+    if choice.surface:
+        _, _, surface = _extremes_and_mean(values[choice.surface], times)
+        metrics["speed_ratio"] = high / surface if surface != 0 and high is not None else None
+    for name, signal in choice.torques.items():
         metrics[f"torque_fluctuation_{name}"] = _fluctuation(values[signal], times)
     return metrics
 
@@ -126,7 +156,9 @@ def _metrics(result, window, bit, times, values, speed, surface_speed, torques) 
 def classify(result: Result, metrics: Mapping) -> str:
     """The class of a run, one of :data:`CLASSES`:
 
-    * ``unfinished``: the run stopped early (status ``zeno`` or ``failed``), or has no metrics;
+    * ``unfinished``: the run stopped early (status ``zeno`` or ``failed``);
+    * ``not_applicable``: a completed run without metrics (a model with no stuck modes, a
+      window outside the run);
     * ``stuck``: the bit is in ``stick`` for the whole window;
     * ``stick_slip``: the bit enters ``stick`` in the window, at regular intervals (coefficient
       of variation at most :data:`PERIODIC_CV`, or a single onset);
@@ -135,8 +167,10 @@ def classify(result: Result, metrics: Mapping) -> str:
     * ``irregular``: anything else (sticking at irregular intervals, or large oscillations
       without sticking).
     """
-    if result.status != "completed" or not metrics:
+    if result.status != "completed":
         return "unfinished"
+    if not metrics:
+        return "not_applicable"
     if metrics["stick_fraction"] >= 1.0 - 1e-12:
         return "stuck"
     if metrics["n_stick_phases"] >= 1:
@@ -147,19 +181,56 @@ def classify(result: Result, metrics: Mapping) -> str:
     return "irregular"
 
 
-def _choice(model) -> tuple[str, str | None, dict[str, str]] | None:
-    """The bit speed, surface speed and torques a model's metrics use (``None``: no bit)."""
-    automaton = model.automaton
-    if "bit" not in automaton.components or "bit.omega" not in automaton.states:
+def stick_modes(model) -> tuple[str, tuple[str, ...]] | None:
+    """The component and the stuck modes a model's stick-slip metrics use.
+
+    Parameters
+    ----------
+    model : Model
+
+    Returns
+    -------
+    (str, tuple of str) or None
+        The ``[analysis] stick_modes`` of the model file; by default, ``("bit", ("stick",))``
+        for a model with a Karnopp ``bit`` component (and its state ``bit.omega``), and
+        ``("main", ("stick",))`` for a raw automaton with a mode ``stick``. ``None``: the
+        model has no stuck modes (its runs are classified ``not_applicable``), or it has a
+        ``[string]`` (measured by :func:`~hybridrill.analysis.string_metrics`).
+    """
+    if getattr(model, "string", None) is not None:
         return None
+    automaton, analysis = model.automaton, model.analysis
+    if analysis.stick_modes is not None:
+        if not analysis.stick_modes or analysis.component is None:
+            return None
+        return analysis.component, analysis.stick_modes
+    if "bit" in automaton.components and "bit.omega" in automaton.states:
+        return "bit", ("stick",)
+    if automaton.components == ("main",) and "stick" in getattr(automaton, "modes", {}):
+        return "main", ("stick",)
+    return None
+
+
+def _choice(model) -> _Choice | None:
+    """The stuck modes, speed, surface speed and torques a model's metrics use (``None``:
+    no stuck modes)."""
+    stuck = stick_modes(model)
+    if stuck is None:
+        return None
+    component, modes = stuck
+    automaton = model.automaton
     known = {*model.outputs, *automaton.states, *automaton.output_names}
 
     def pick(alias: str, flat: str) -> str | None:
         return alias if alias in model.outputs else flat if flat in known else None
 
+    own = "omega" if component == "main" else f"{component}.omega"
+    speed = model.analysis.speed or pick("omega_b", own)
     torques = {n: pick(a, f) for n, a, f in (("T_b", "T_b", "bit.T_b"), ("u", "u", "pid.torque"))}
-    return (
-        "omega_b" if "omega_b" in model.outputs else "bit.omega",  # a state: checked above
+    return _Choice(
+        component,
+        modes,
+        speed,
         pick("omega_r", "table.omega"),
         {n: s for n, s in torques.items() if s is not None},
     )
@@ -169,12 +240,17 @@ def model_metrics(
     model, result: Result, window: tuple[float, float] | None = None, recorder=None
 ) -> dict:
     """:func:`drillstring_metrics`, the ``classification`` and the ``return_map`` for a model
-    with a Karnopp ``bit`` component; :func:`~hybridrill.analysis.string_metrics` and the
-    ``classification`` for a model with a ``[string]`` (its surface torque the alias
-    ``tau_m``, else the torque of the string's top spring ``pipe0``); else ``{}``.
+    with stuck modes (:func:`stick_modes`: a Karnopp ``bit`` component, a raw automaton's
+    ``stick``, or those of its ``[analysis]`` table); :func:`~hybridrill.analysis.string_metrics`
+    and the ``classification`` for a model with a ``[string]`` (its surface torque the alias
+    ``tau_m``, else the torque of the string's top spring ``pipe0``); else ``{}`` (which
+    :func:`classify` calls ``not_applicable``).
 
-    The signals are the model's aliases ``omega_b``, ``omega_r``, ``T_b`` and ``u`` where it has
-    them, else ``bit.omega``, ``table.omega``, ``bit.T_b`` and ``pid.torque`` where they exist.
+    The speed is ``[analysis] speed`` if the model file names one, else the alias ``omega_b``,
+    else the state ``omega`` of the stuck component (``bit.omega``; ``omega`` in a raw
+    automaton), else none (the speed keys are ``None``). The other signals are the model's
+    aliases ``omega_r``, ``T_b`` and ``u`` where it has them, else ``table.omega``, ``bit.T_b``
+    and ``pid.torque`` where they exist.
     A run that kept no dense output is measured from the :class:`Recorder` that observed it
     (``{}`` without one); a window that holds no part of the run gives ``{}``.
     """
@@ -183,7 +259,6 @@ def model_metrics(
     choice = _choice(model)
     if choice is None:
         return {}
-    speed, surface, torques = choice
     try:
         if recorder is not None:
             metrics = recorder.metrics(result)
@@ -193,15 +268,18 @@ def model_metrics(
             metrics = drillstring_metrics(
                 result,
                 window,
-                speed=speed,
-                surface_speed=surface,
-                torques=torques,
+                bit=choice.component,
+                speed=choice.speed,
+                stuck=choice.stuck,
+                surface_speed=choice.surface,
+                torques=choice.torques,
                 aliases=model.outputs,
             )
     except ValueError:  # the window holds no part of the run
         return {}
     metrics["classification"] = classify(result, metrics)
-    metrics["return_map"] = return_map(result, (metrics["window"][0], metrics["window"][1]))
+    span = (metrics["window"][0], metrics["window"][1])
+    metrics["return_map"] = return_map(result, span, choice.component, choice.stuck)
     return metrics
 
 
@@ -228,7 +306,7 @@ class Recorder:
     Parameters
     ----------
     model : Model
-        A model with a Karnopp ``bit`` component.
+        A model with stuck modes (:func:`stick_modes`).
     parameters : mapping, optional
         The parameter values the run uses (those passed to ``simulate``).
     t_end : float, optional
@@ -248,8 +326,8 @@ class Recorder:
     ):
         choice = _choice(model)
         if choice is None:
-            raise ValueError("a Recorder needs a model with a Karnopp bit component")
-        self.speed, self.surface, self.torques = choice
+            raise ValueError("a Recorder needs a model with stuck modes (a Karnopp bit)")
+        self.choice = choice
         self.model = model
         self.parameters = {**model.automaton.parameters, **(parameters or {})}
         t_end = model.t_end if t_end is None else t_end
@@ -262,11 +340,7 @@ class Recorder:
             np.linspace(model.t_start, t_end, samples),
         )
         self._samples = samples
-        self.names = list(
-            dict.fromkeys(
-                [self.speed, *([self.surface] if self.surface else []), *self.torques.values()]
-            )
-        )
+        self.names = choice.names
         self._times: list[np.ndarray] = []
         self._values: list[dict[str, np.ndarray]] = []
         self._last = None  # the last segment: its end time belongs to the next one
@@ -310,15 +384,19 @@ class Recorder:
         if keep.sum() < 2:
             raise ValueError("the run has no samples in the window")
         values = {n: np.concatenate([v[n] for v in self._values])[keep] for n in self.names}
-        return _metrics(
-            result, (t0, t1), "bit", times[keep], values, self.speed, self.surface, self.torques
-        )
+        return _metrics(result, (t0, t1), self.choice, times[keep], values)
 
 
-def return_map(result: Result, window: tuple[float, float], bit: str = "bit") -> dict | None:
-    """The limit-cycle return map at stick onset: the state at each stick onset in the window,
-    and how much it still changes from one onset to the next (relative to its size)."""
-    phases = component_phases(result.trace, bit)
+def return_map(
+    result: Result,
+    window: tuple[float, float],
+    bit: str = "bit",
+    stuck: Sequence[str] = ("stick",),
+) -> dict | None:
+    """The limit-cycle return map at stick onset: the state at each stick onset (entry into
+    one of the ``stuck`` modes of component ``bit``) in the window, and how much it still
+    changes from one onset to the next (relative to its size)."""
+    phases = component_phases(result.trace, bit, stuck)
     onsets = [t for t in stick_onsets(phases) if window[0] <= t <= window[1]]
     if len(onsets) < 2:
         return None

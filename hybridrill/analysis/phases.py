@@ -7,7 +7,7 @@ visits of zero duration (an instantaneous cascade passing through) dropped.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,11 +50,24 @@ def phases_from_segments(
     return phases
 
 
-def component_phases(trace, component: str) -> list[Phase]:
+def component_phases(trace, component: str, stuck: Collection[str] | None = None) -> list[Phase]:
     """The phases of ``component`` in a run's :class:`~hybridrill.trace.ModeTrace` (from its
-    columns: :meth:`~hybridrill.trace.ModeTrace.component`)."""
+    columns: :meth:`~hybridrill.trace.ModeTrace.component`).
+
+    Parameters
+    ----------
+    trace : ModeTrace
+    component : str
+    stuck : collection of str, optional
+        The component's stuck modes: with them, each phase is ``stick`` (in one of them) or
+        ``moving`` (in another mode), so that :func:`stick_onsets` and
+        :func:`trace_statistics` measure sticking in any of them.
+    """
     visits = trace.component(component)
-    labels = ({component: mode} for mode in visits.modes)
+    modes = visits.modes
+    if stuck is not None:
+        modes = ["stick" if mode in stuck else "moving" for mode in modes]
+    labels = ({component: mode} for mode in modes)
     return phases_from_segments(
         zip(labels, visits.t_start.tolist(), visits.t_end.tolist()), component
     )
