@@ -205,6 +205,7 @@ SHORT_CLASSES: Mapping[str, str] = {
     "stuck": "X",
     "irregular": "irr",
     "unfinished": "?",
+    "not_applicable": "n/a",
 }
 """How a map marks each class in its cells."""
 
