@@ -16,11 +16,13 @@ from .errors import (
     ChatteringError,
     ExpressionError,
     HybridrillError,
+    Interrupted,
     ModelError,
     ModelFileError,
     PortGraphError,
     SimulationStopped,
     SolverError,
+    TimeLimitError,
     ZenoError,
 )
 from .graph import PortGraph
@@ -50,6 +52,8 @@ __all__ = [
     "PortGraphError",
     "SimulationStopped",
     "SolverError",
+    "TimeLimitError",
+    "Interrupted",
     "ZenoError",
     "PortGraph",
     "load_model",

@@ -18,7 +18,10 @@
     hybridrill --version
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
-early (Zeno behaviour, chattering, solver failure; what was computed is still printed/written).
+early (Zeno behaviour, chattering, solver failure, ``max_wall_s``; what was computed is still
+printed/written), 130 Ctrl-C (``SIGINT``) and 143 ``SIGTERM`` (one line on standard error; a run
+stops at its next safe point and what it computed is printed/written as for a stopped run; a
+sweep keeps the rows written).
 Errors are printed as one line on standard error that begins ``hybridrill: error:`` (argparse's
 own included), without a traceback; the arguments are checked before any work starts. A bare
 ``hybridrill`` prints the usage and the commands on standard error and exits 2.
@@ -30,11 +33,13 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
 from collections.abc import Sequence
 from importlib import metadata
 from typing import cast
 
+from . import interrupts
 from .analysis import (
     DIVERGENCE_RTOL,
     Recorder,
@@ -44,7 +49,7 @@ from .analysis import (
     model_metrics,
 )
 from .compose import Composition
-from .errors import ModelError, SimulationStopped, did_you_mean
+from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean
 from .graph import PortGraph
 from .io.exports import FORMATS, export
 from .io.files import naming
@@ -245,6 +250,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sweep.add_argument("--window", type=_window, metavar="T0:T1", help="metrics window")
     sweep.add_argument("--jobs", type=int, default=1, help="local processes (default 1)")
+    sweep.add_argument(
+        "--point-timeout",
+        type=_positive,
+        metavar="SECONDS",
+        help="the wall-clock budget of each point's run (compilation not counted); a point "
+        "beyond it is recorded with status timeout and the sweep goes on (default: none)",
+    )
     _with_backend(sweep)
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler")
     sweep.add_argument("--out", required=True, help="the results CSV (resumed if it exists)")
@@ -284,7 +296,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return EXIT_BAD_INPUT
     try:
-        return args.handler(args)
+        with interrupts.handled():
+            return args.handler(args)
+    except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM outside a run: one line, 130 or 143
+        print(f"hybridrill: interrupted ({_signal_name(exc)})", file=sys.stderr)
+        return interrupts.exit_code(exc)
     except BrokenPipeError:  # the reader went away (| head): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
@@ -297,6 +313,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         reason = exc.strerror or str(exc) or type(exc).__name__
         print(f"{PREFIX}{what}: {reason}", file=sys.stderr)
         return EXIT_BAD_INPUT
+
+
+def _signal_name(exc: BaseException) -> str:
+    return signal.Signals(getattr(exc, "signum", signal.SIGINT)).name
 
 
 def _load(args):
@@ -361,6 +381,8 @@ def _run(args) -> int:
             dense=False if args.no_trajectory else None,
             observe=recorder,
         )
+    except Interrupted as stop:  # what was computed is still printed/written
+        result, code = stop.result, interrupts.exit_code(stop)
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
     metrics = model_metrics(model, result, args.window, recorder)
@@ -377,6 +399,8 @@ def _run(args) -> int:
         _print_summary(model.name, result, metrics)
     if code == EXIT_STOPPED:
         print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
+    elif result.status == Interrupted.status:
+        print(f"hybridrill: {result.message}", file=sys.stderr)
     return code
 
 
@@ -570,11 +594,20 @@ def _sweep(args) -> int:
         t_end=args.t_end,
         window=args.window,
         settings={"backend": args.backend} if args.backend else {},
+        point_timeout=args.point_timeout,
     )
     pending, total = len(sweep.pending()), len(sweep.points())
     bar = tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr, delay=0.5)
-    with bar:  # shown after half a second: an error at the start (a lock, a scheduler) is one line
-        ran, _ = sweep.run(args.jobs, args.scheduler, lambda done, _: bar.update(1))
+    try:
+        with bar:  # shown after half a second: an error at the start (a lock, ...) is one line
+            ran, _ = sweep.run(args.jobs, args.scheduler, lambda done, _: bar.update(1))
+    except (KeyboardInterrupt, Interrupted) as exc:  # the rows written are kept
+        print(
+            f"hybridrill: interrupted ({_signal_name(exc)}): {args.out} keeps {bar.n} of "
+            f"{total} points; the same command resumes the sweep",
+            file=sys.stderr,
+        )
+        return interrupts.exit_code(exc)
     print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
     if args.plot:
         from .plotting import stability_map

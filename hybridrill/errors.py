@@ -31,6 +31,8 @@ __all__ = [
     "ZenoError",
     "ChatteringError",
     "SolverError",
+    "TimeLimitError",
+    "Interrupted",
     "closest",
     "did_you_mean",
 ]
@@ -170,3 +172,31 @@ class SolverError(SimulationStopped):
     """The numerical integrator failed, or a flow could not be evaluated."""
 
     status = "failed"
+
+
+class TimeLimitError(SimulationStopped):
+    """The run took longer than its wall-clock budget
+    (:attr:`~hybridrill.options.SimulationOptions.max_wall_s`)."""
+
+    status = "timeout"
+
+
+class Interrupted(SimulationStopped):
+    """The run was stopped by a signal (Ctrl-C's ``SIGINT``, or ``SIGTERM``) at a safe point
+    between two calls of the compiled loop (:mod:`hybridrill.interrupts`).
+
+    Parameters
+    ----------
+    message : str
+        Where it stopped.
+    result : Result
+        Everything computed up to the stop.
+    signum : int, optional
+        The signal (default 2, ``SIGINT``).
+    """
+
+    status = "interrupted"
+
+    def __init__(self, message: str, result: Result, signum: int = 2):
+        self.signum = signum
+        super().__init__(message, result)

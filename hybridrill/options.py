@@ -84,6 +84,12 @@ class SimulationOptions:
         dense output and checks invariants only at entries.
     dt : float
         The step of the time-stepping solver (s); required with ``solver="stepping"``.
+    max_wall_s : float
+        The wall-clock budget of the run in seconds, compilation not counted (default
+        ``inf``: none). Checked between the calls of the compiled loop (every
+        :data:`~hybridrill.engine.state.CHUNK` steps or so) and between the steps of scipy's
+        solvers; a run beyond it stops with a :class:`~hybridrill.errors.TimeLimitError`
+        (status ``"timeout"``) that carries the partial result (``sweep --point-timeout``).
     """
 
     rtol: float = 1e-8
@@ -100,6 +106,7 @@ class SimulationOptions:
     backend: str = field(default_factory=lambda: os.environ.get("HYBRIDRILL_BACKEND", ""))
     solver: str = "events"
     dt: float = 0.0
+    max_wall_s: float = math.inf
     _chosen: bool = field(default=True, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -107,11 +114,11 @@ class SimulationOptions:
             compiled = self.method in COMPILED_METHODS
             object.__setattr__(self, "backend", "compiled" if compiled else "scipy")
             object.__setattr__(self, "_chosen", False)
-        for name in ("rtol", "atol", "max_step", "max_event_rate", "guard_tol"):
+        for name in ("rtol", "atol", "max_step", "max_event_rate", "guard_tol", "max_wall_s"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
                 raise ModelError(f"expected a positive number, got {value!r}", (name,))
-            if name != "max_step" and not math.isfinite(value):
+            if name not in ("max_step", "max_wall_s") and not math.isfinite(value):
                 raise ModelError(f"expected a finite number, got {value!r}", (name,))
         for name in ("max_events", "rate_window", "max_cascade"):
             value = getattr(self, name)

@@ -22,6 +22,7 @@ diagnosis in the message) that carries the partial result.
 from __future__ import annotations
 
 import math
+import signal
 import time
 from collections.abc import Callable, Hashable, Mapping, Sequence
 from functools import partial
@@ -30,13 +31,22 @@ import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 from scipy.integrate._ivp import bdf, lsoda, radau, rk
 
+from . import interrupts
 from .automaton import Automaton
 from .engine import dense, ready
 from .engine import state as S
 from .engine.layout import Layout, layout_of
 from .engine.loop import advance, flow_at, step_events
 from .engine.stepping import advance_stepping
-from .errors import ChatteringError, ModelError, SimulationStopped, SolverError, ZenoError
+from .errors import (
+    ChatteringError,
+    Interrupted,
+    ModelError,
+    SimulationStopped,
+    SolverError,
+    TimeLimitError,
+    ZenoError,
+)
 from .options import COMPILED_METHODS, METHODS, SimulationOptions, check_span, with_settings
 from .result import Counters, Interpolants, Piece, Result, Trajectory
 from .trace import ModeTrace, StateHistory, mode_text
@@ -102,6 +112,11 @@ def simulate(
     SolverError
         When the integrator fails, a flow or reset is not finite, or an invariant is violated;
         ``exc.result`` likewise.
+    TimeLimitError
+        When the run takes longer than ``max_wall_s`` seconds (``exc.result`` likewise).
+    Interrupted
+        When ``SIGINT`` or ``SIGTERM`` arrives under :func:`hybridrill.interrupts.handled`
+        (the command line's): the run stops at its next safe point, ``exc.result`` likewise.
 
     Examples
     --------
@@ -153,6 +168,9 @@ def simulate_many(
     ------
     ModelError
         For a bad value in any point, before any run.
+    Interrupted
+        If a signal stopped a run (:mod:`hybridrill.interrupts`): the runs after it are not
+        made.
     """
     options = with_settings(options, settings)
     t_start, t_end = _span(t_start, t_end)
@@ -165,6 +183,8 @@ def simulate_many(
     for run in runs:
         try:
             results.append(run.execute())
+        except Interrupted:  # the whole batch stops
+            raise
         except SimulationStopped as stop:
             results.append(stop.result)
     return results
@@ -411,21 +431,53 @@ class _Run:
         self.calls = 0
         loop = advance_stepping if self.stepping else advance
         kind = "stepping" if self.stepping else self.options.backend
-        while True:
-            if not self.calls:
-                with ready(kind) as seconds:
+        self.halting = ""
+        with interrupts.checking():  # Ctrl-C and SIGTERM: the run stops at a safe point
+            while True:
+                if not self.calls:
+                    with ready(kind) as seconds:
+                        code = loop(self.run)
+                    self.compile_s += seconds[0]
+                else:
                     code = loop(self.run)
-                self.compile_s += seconds[0]
-            else:
-                code = loop(self.run)
-            self.calls += 1
-            self.recorder.flush(self.A, self.native, code in (S.FINISHED, S.STOPPED))
-            if code == S.NEED_SEGMENT:
-                self.segment(record_intervals)
-            elif code == S.FINISHED:
-                return self.result("completed", "")
-            elif code == S.STOPPED:
-                raise self.stopped()
+                self.calls += 1
+                self.recorder.flush(self.A, self.native, code in (S.FINISHED, S.STOPPED))
+                if code == S.NEED_SEGMENT:
+                    self.segment(record_intervals)
+                elif code == S.FINISHED:
+                    return self.result("completed", "")
+                elif code == S.STOPPED:
+                    raise self.stopped()
+                reason = self.halting or self._halt()
+                if reason:
+                    raise self.halted(reason)
+
+    def _halt(self) -> str:
+        """Why the run is to stop at this safe point: ``"interrupted"`` (a signal,
+        :mod:`hybridrill.interrupts`), ``"timeout"`` (past ``max_wall_s``), or ``""``."""
+        if interrupts.requested():
+            return "interrupted"
+        if time.perf_counter() - self.clock - self.compile_s > self.options.max_wall_s:
+            return "timeout"
+        return ""
+
+    def halted(self, reason: str) -> SimulationStopped:
+        """The exception of a run stopped at a safe point for ``reason`` (:meth:`_halt`),
+        with its partial result."""
+        t = float(self.A["F"][S.F_T])
+        where = _shortened(self.describe())
+        if reason == "interrupted":
+            signum = interrupts.clear()
+            message = (
+                f"interrupted at t = {t:.12g} ({signal.Signals(signum).name}) in mode "
+                f"{where!r}; the run is kept up to there"
+            )
+            return Interrupted(message, self.result(Interrupted.status, message), signum)
+        message = (
+            f"the run took longer than max_wall_s = {self.options.max_wall_s:g} s of wall-clock "
+            f"time; stopped at t = {t:.12g} in mode {where!r}, the run is kept up to there"
+        )
+        return TimeLimitError(message, self.result(TimeLimitError.status, message))
 
     def segment(self, keep_intervals: bool) -> None:
         """Integrate one segment with scipy's solver (the scipy backend; see the contract in
@@ -471,6 +523,9 @@ class _Run:
                     padded[:rows] = coef
                     intervals.append((kind, rows, solver.t_old, t_ref, h, np.array(y_old), padded))
             if found:
+                break
+            self.halting = self._halt()
+            if self.halting:  # stopped between two steps: the run is kept up to this one
                 break
         I[S.I_RHS] += solver.nfev
         iv = None

@@ -22,12 +22,16 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import ctypes
 import hashlib
 import io
 import itertools
 import json
 import math
 import os
+import signal
+import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -37,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from .analysis import model_metrics
-from .errors import ModelError, SimulationStopped
+from .errors import Interrupted, ModelError, SimulationStopped
 from .io.files import naming, replace_atomically
 
 try:
@@ -201,9 +205,13 @@ def run_point(
         model = _model(path, parameters)
         try:
             result = model.simulate(parameters=dict(parameters), t_end=t_end, **(settings or {}))
+        except Interrupted:
+            raise
         except SimulationStopped as stop:
             result = stop.result
         row = _row(model, result, window)
+    except Interrupted:  # Ctrl-C: the sweep stops, the point is not recorded
+        raise
     except Exception as exc:  # noqa: BLE001 - a failed point is recorded, the sweep goes on
         row = _failed(exc)
     row["wall_s"] = time.perf_counter() - start
@@ -238,6 +246,8 @@ def run_points(
             results = model.simulate_many(
                 [dict(p) for p in points], t_end=t_end, **(settings or {})
             )
+        except Interrupted:
+            raise
         except Exception:  # noqa: BLE001 - a bad point: each on its own, so only it fails
             batch = False
     if not batch:
@@ -489,6 +499,11 @@ class Sweep:
         As for :func:`run_point`.
     batch_size : int
         Most points per unit of work sent to a process or a Dask worker (:func:`run_points`).
+    point_timeout : float, optional
+        The wall-clock budget of each point's run in seconds (the setting ``max_wall_s``;
+        default: none). A point beyond it is recorded with status ``timeout`` and the sweep
+        goes on; it is not part of :attr:`description`, and a resumed sweep keeps the
+        ``timeout`` rows (remove them to run those points again).
     """
 
     model_path: str
@@ -499,6 +514,7 @@ class Sweep:
     window: tuple[float, float] | None = None
     settings: Mapping[str, object] = field(default_factory=dict)
     batch_size: int = 50
+    point_timeout: float | None = None
 
     model_sha256: str = field(init=False, repr=False, default="")
     """The SHA-256 of the model file's bytes when the sweep was made: a results file is bound
@@ -507,6 +523,9 @@ class Sweep:
     def __post_init__(self) -> None:
         model = _model(self.model_path)
         self.model_sha256 = _sha256(self.model_path)
+        timeout = self.point_timeout
+        if timeout is not None and not (0 < timeout < math.inf):
+            raise ModelError(f"--point-timeout {timeout!r}: expected a positive number of seconds")
         names = [g.name for g in self.grids]
         count = math.prod(len(g.values) for g in self.grids)
         if count > MAX_GRID_POINTS:
@@ -677,7 +696,10 @@ class Sweep:
         """The arguments of :func:`run_points` for a batch of points."""
         names = [g.name for g in self.grids]
         parameters = [{**self.fixed, **dict(zip(names, point))} for point in points]
-        return (self.model_path, parameters, self.t_end, self.window, dict(self.settings))
+        settings = dict(self.settings)
+        if self.point_timeout is not None:
+            settings["max_wall_s"] = self.point_timeout
+        return (self.model_path, parameters, self.t_end, self.window, settings)
 
     def batches(self, todo: Sequence[tuple[float, ...]], workers: int) -> list[list]:
         """``todo`` cut into batches: about eight per worker, at most ``batch_size`` points
@@ -692,12 +714,19 @@ class Sweep:
             for point in todo:
                 yield point, run_points(*self._batch([point]))[0]
         else:
-            with ProcessPoolExecutor(max_workers=jobs) as pool:
+            pool = ProcessPoolExecutor(
+                max_workers=jobs, initializer=_worker_started, initargs=(os.getpid(),)
+            )
+            try:
                 futures = {
                     pool.submit(run_points, *self._batch(b)): b for b in self.batches(todo, jobs)
                 }
                 for future in as_completed(futures):
                     yield from zip(futures[future], future.result())
+            except BaseException:  # Ctrl-C, an error, the consumer gone: the workers end now
+                _terminate(pool)
+                raise
+            pool.shutdown()
 
     def _dask(self, todo, client):
         from distributed import as_completed as dask_completed
@@ -709,6 +738,60 @@ class Sweep:
         }
         for future in dask_completed(futures):
             yield from zip(futures[future], future.result())
+
+
+PARENT_CHECK_S = 1.0
+"""How often (s) a sweep's worker process looks whether its parent is still alive, where the
+system cannot end it with its parent (not Linux)."""
+
+
+PR_SET_PDEATHSIG = 1
+"""``prctl``'s option of the signal a process gets when its parent dies (linux/prctl.h)."""
+
+
+def _worker_started(parent: int) -> None:
+    """The initializer of a sweep's worker processes: Ctrl-C is the parent's to handle (it ends
+    the workers), and a worker ends with its parent, even one killed with ``SIGKILL``: on Linux
+    by ``prctl(PR_SET_PDEATHSIG, SIGTERM)``, elsewhere by a daemon thread that looks every
+    :data:`PARENT_CHECK_S` seconds whether :func:`os.getppid` is still ``parent``."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not a fork's copy of the parent's handler
+    if _die_with_parent():
+        if os.getppid() != parent:  # the parent died before the request took effect
+            os._exit(1)
+        return
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_CHECK_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="hybridrill-parent-watch", daemon=True).start()
+
+
+def _die_with_parent() -> bool:
+    """Ask Linux to send this process ``SIGTERM`` when its parent dies; whether it could."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """End the pool's worker processes now (``SIGTERM``, then ``SIGKILL`` after a second),
+    without waiting for the points they are running."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # no public API
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(1.0)
+        if process.is_alive():
+            process.kill()
+            process.join(1.0)
 
 
 def _client(scheduler: str):

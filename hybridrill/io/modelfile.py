@@ -203,7 +203,7 @@ def _read_simulation(table: Table | None):
         raise table.error(f"t_end ({t_end:g}) must be later than t_start ({t_start:g})", "t_end")
     settings = {}
     for key, kind in _SETTINGS.items():
-        if key == "max_step":  # inf (no limit) is its default, and may be written
+        if key in ("max_step", "max_wall_s"):  # inf (no limit) is the default, may be written
             value = table.take_number(key, allow_infinity=True)
         else:
             value = getattr(table, f"take_{kind}")(key)
