@@ -49,7 +49,7 @@ from .analysis import (
     model_metrics,
 )
 from .compose import Composition
-from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean
+from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean, printable
 from .graph import PortGraph
 from .io.exports import FORMATS, export
 from .io.files import naming
@@ -72,7 +72,15 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, one prefix, exit code 2
         command = self.prog.removeprefix("hybridrill").strip()  # "run" for "hybridrill run"
         where = f"{command}: " if command else ""
-        self.exit(EXIT_BAD_INPUT, f"{PREFIX}{where}{message}\n")
+        self.exit(EXIT_BAD_INPUT, printable(f"{PREFIX}{where}{message}\n"))
+
+
+def _print(*parts: object, file=None, flush: bool = False) -> None:
+    """:func:`print` of text that may hold what a model file or a saved run says (its names,
+    messages with them): through :func:`~hybridrill.errors.printable`, so that no control
+    character reaches the terminal raw. Every line the command prints goes through it."""
+    text = " ".join(map(str, parts))
+    print(printable(text), file=sys.stdout if file is None else file, flush=flush)
 
 
 def version() -> str:
@@ -290,7 +298,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.command is None:  # a bare `hybridrill`: what it can do, on stderr
         parser.print_help(sys.stderr)
-        print(
+        _print(
             f"{PREFIX}a command is needed (hybridrill COMMAND --help for its options)",
             file=sys.stderr,
         )
@@ -299,19 +307,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         with interrupts.handled():
             return args.handler(args)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM outside a run: one line, 130 or 143
-        print(f"hybridrill: interrupted ({_signal_name(exc)})", file=sys.stderr)
+        _print(f"hybridrill: interrupted ({_signal_name(exc)})", file=sys.stderr)
         return interrupts.exit_code(exc)
     except BrokenPipeError:  # the reader went away (| head): stop quietly
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_OK
     except ModelError as exc:
-        print(f"{PREFIX}{exc}", file=sys.stderr)
+        _print(f"{PREFIX}{exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except OSError as exc:  # the file's name, else the command's (never ": None")
         what = exc.filename if exc.filename is not None else f"hybridrill {args.command}"
         reason = exc.strerror or str(exc) or type(exc).__name__
-        print(f"{PREFIX}{what}: {reason}", file=sys.stderr)
+        _print(f"{PREFIX}{what}: {reason}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 
@@ -391,17 +399,24 @@ def _run(args) -> int:
             write_csv(args.csv, result, args.dt, list(model.outputs) or None, model.outputs)
         except (ValueError, OSError) as exc:
             reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc
-            print(f"{PREFIX}cannot write {args.csv}: {reason}", file=sys.stderr)
+            _print(f"{PREFIX}cannot write {args.csv}: {reason}", file=sys.stderr)
             code = max(code, EXIT_BAD_INPUT)
     if args.json:
-        print(json.dumps(run_document(model.name, result, metrics), allow_nan=False))
+        _print(json.dumps(run_document(model.name, result, metrics), allow_nan=False))
     else:
         _print_summary(model.name, result, metrics)
     if code == EXIT_STOPPED:
-        print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
+        _print(
+            f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr
+        )
     elif result.status == Interrupted.status:
-        print(f"hybridrill: {result.message}", file=sys.stderr)
+        _print(f"hybridrill: {result.message}", file=sys.stderr)
     return code
+
+
+def _stopped(result) -> None:
+    """The line on standard error of a run that stopped early (exit code 3)."""
+    _print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
 
 
 FINAL_SHOWN = 12
@@ -410,20 +425,20 @@ FINAL_SHOWN = 12
 
 def _print_summary(name: str, result, metrics: dict) -> None:
     c, timing = result.counters, result.timing
-    print(f"model {name}: {result.status} at t = {result.t_final:.12g}")
-    print(
+    _print(f"model {name}: {result.status} at t = {result.t_final:.12g}")
+    _print(
         f"  {c.n_events} events ({c.n_transitions} edges, {c.n_crossings} surface crossings), "
         f"{c.n_rhs} rhs evaluations, {c.n_steps} steps; "
         f"compile {timing['compile_s']:.3f} s, simulate {timing['simulate_s']:.3f} s"
     )
-    print(f"mode trace: {len(result.trace)} segments")
-    print(result.trace.table())
+    _print(f"mode trace: {len(result.trace)} segments")
+    _print(result.trace.table())
     state = list(result.final_state.items())
     final = ", ".join(f"{k} = {v:.12g}" for k, v in state[:FINAL_SHOWN])
     if len(state) > FINAL_SHOWN:
         final += f", ... ({len(state) - FINAL_SHOWN} more states: --json has them all)"
     mode = mode_text(result.automaton.mode_label(result.final_mode))
-    print(f"final: mode {mode}; {final}")
+    _print(f"final: mode {mode}; {final}")
     if metrics:
         t0, t1 = metrics["window"]
         values = ", ".join(
@@ -431,12 +446,12 @@ def _print_summary(name: str, result, metrics: dict) -> None:
             for k, v in metrics.items()
             if k != "window"
         )
-        print(f"drillstring metrics over [{t0:g}, {t1:g}]: {values}")
+        _print(f"drillstring metrics over [{t0:g}, {t1:g}]: {values}")
 
 
 def _check(args) -> int:
     model = load_model(args.model)
-    print(f"{args.model}: ok: model {model.name!r}, {model.summary()}")
+    _print(f"{args.model}: ok: model {model.name!r}, {model.summary()}")
     return EXIT_OK
 
 
@@ -444,7 +459,7 @@ def _show(args) -> int:
     model = load_model(args.model)
     layout = model.string
     if layout is None:
-        print(model.automaton.describe())
+        _print(model.automaton.describe())
     else:  # the string in a few lines, and one component of each kind in it
         graph, composition = cast(PortGraph, model.graph), cast(Composition, model.automaton)
         inside = {*layout.cells, *layout.springs}
@@ -452,11 +467,11 @@ def _show(args) -> int:
         kinds: dict[str, str] = {}
         for name in (*layout.cells, layout.springs[0]):
             kinds.setdefault(graph.subsystem(name).type_name, name)
-        print(composition.describe([*shown, *kinds.values()]))
-        print("\n".join(layout.summary(model.parameters.get("mu", 0.0))))
-        print(f"  (shown above: {', '.join(kinds.values())}, one component of each kind)")
+        _print(composition.describe([*shown, *kinds.values()]))
+        _print("\n".join(layout.summary(model.parameters.get("mu", 0.0))))
+        _print(f"  (shown above: {', '.join(kinds.values())}, one component of each kind)")
     if model.outputs:
-        print("outputs: " + ", ".join(f"{k} = {v}" for k, v in model.outputs.items()))
+        _print("outputs: " + ", ".join(f"{k} = {v}" for k, v in model.outputs.items()))
     return EXIT_OK
 
 
@@ -470,30 +485,30 @@ def _analyze(args) -> int:
         rtol = DIVERGENCE_RTOL if args.tol is None else args.tol
         report = compare_documents(first, load_run_document(args.other), rtol=rtol)
         if args.json:
-            print(json.dumps(report, allow_nan=False))
+            _print(json.dumps(report, allow_nan=False))
             return EXIT_OK
-        print(f"{'metric':<28} {'first':>14} {'second':>14} {'second - first':>16}")
+        _print(f"{'metric':<28} {'first':>14} {'second':>14} {'second - first':>16}")
         for key in report["a"]:
             if key in report["difference"]:
                 a, b, d = report["a"][key], report["b"][key], report["difference"][key]
-                print(f"{key:<28} {a:>14.6g} {b:>14.6g} {d:>16.6g}")
+                _print(f"{key:<28} {a:>14.6g} {b:>14.6g} {d:>16.6g}")
         when = report["first_divergence"]
         if report["component"] is None:
-            print("the two runs have no component with modes in common to compare")
+            _print("the two runs have no component with modes in common to compare")
         else:
             part = "never part" if when is None else f"part at t = {when:.9g}"
-            print(
+            _print(
                 f"the mode traces of {report['component']} {part} (event times within "
                 f"{rtol:g} of the runs' span taken as equal)"
             )
         return EXIT_OK
     report = analyze_document(first, args.window)
     if args.json:
-        print(json.dumps(report, allow_nan=False))
+        _print(json.dumps(report, allow_nan=False))
         return EXIT_OK
-    print(f"model {report['model']}: {report['status']}")
+    _print(f"model {report['model']}: {report['status']}")
     for component, stats in report["components"].items():
-        print(f"component {component}")
+        _print(f"component {component}")
         for mode, time in stats["time_in_mode"].items():
             share = stats["fraction_in_mode"].get(mode, 0.0)
             dwell = stats["dwell"].get(mode)
@@ -503,16 +518,16 @@ def _analyze(args) -> int:
                 if dwell
                 else ""
             )
-            print(f"  {mode:<12} {time:12.6g} s ({100 * share:5.1f} %){extra}")
+            _print(f"  {mode:<12} {time:12.6g} s ({100 * share:5.1f} %){extra}")
         for source, row in stats["transitions"].items():
-            print("  " + ", ".join(f"{source} -> {target}: {n}" for target, n in row.items()))
+            _print("  " + ", ".join(f"{source} -> {target}: {n}" for target, n in row.items()))
         if stats["stick_onsets"]:
             period = stats["period"]
             text = f", period {period['mean']:.6g} s (cv {period['cv']:.2g})" if period else ""
-            print(f"  {len(stats['stick_onsets'])} stick onsets{text}")
+            _print(f"  {len(stats['stick_onsets'])} stick onsets{text}")
     metrics = report["metrics"]
     if metrics:
-        print("metrics: " + ", ".join(f"{k} = {v}" for k, v in metrics.items()))
+        _print("metrics: " + ", ".join(f"{k} = {v}" for k, v in metrics.items()))
     return EXIT_OK
 
 
@@ -521,7 +536,7 @@ def _export(args) -> int:
     if args.out:
         with naming(args.out), open(args.out, "w", encoding="utf-8") as handle:
             handle.write(text)
-        print(f"wrote {args.out}")
+        _print(f"wrote {args.out}")
     else:
         sys.stdout.write(text)
     return EXIT_OK
@@ -537,7 +552,9 @@ def _plot(args) -> int:
         result = model.simulate(parameters=_parameters(model, args.assignments), t_end=args.t_end)
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
-        print(f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr)
+        _print(
+            f"hybridrill: run stopped early ({result.status}): {result.message}", file=sys.stderr
+        )
     if not result.trajectory.pieces:
         raise ModelError("the run stopped at its start: there is nothing to draw")
     with naming(args.out):
@@ -547,7 +564,7 @@ def _plot(args) -> int:
             plot_string_run(model, result, args.out)
         else:
             plot_run(model, result, args.out)
-    print(f"wrote {args.out}")
+    _print(f"wrote {args.out}")
     return code
 
 
@@ -569,7 +586,7 @@ def _sweep(args) -> int:
         raise ModelError("--jobs must be at least 1")
     processors = _processors()
     if args.jobs > processors and not args.scheduler:
-        print(
+        _print(
             f"hybridrill: warning: --jobs {args.jobs}: more than the {processors} processors "
             f"this process may use; running {processors} local processes",
             file=sys.stderr,
@@ -602,13 +619,13 @@ def _sweep(args) -> int:
         with bar:  # shown after half a second: an error at the start (a lock, ...) is one line
             ran, _ = sweep.run(args.jobs, args.scheduler, lambda done, _: bar.update(1))
     except (KeyboardInterrupt, Interrupted) as exc:  # the rows written are kept
-        print(
+        _print(
             f"hybridrill: interrupted ({_signal_name(exc)}): {args.out} keeps {bar.n} of "
             f"{total} points; the same command resumes the sweep",
             file=sys.stderr,
         )
         return interrupts.exit_code(exc)
-    print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
+    _print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
     if args.plot:
         from .plotting import stability_map
 
@@ -617,7 +634,7 @@ def _sweep(args) -> int:
                 stability_map(args.out, args.plot, model=model, parameters=sweep.fixed)
         except ValueError as exc:
             raise ModelError(f"--plot: {exc}") from None
-        print(f"wrote {args.plot}")
+        _print(f"wrote {args.plot}")
     return EXIT_OK
 
 
@@ -626,16 +643,16 @@ def _reproduce(args) -> int:
         from .aarsnes2018 import reproduce as field
 
         out = args.out or os.path.join("figures", "aarsnes2018")
-        field(out, lambda line: print(line, flush=True))
+        field(out, lambda line: _print(line, flush=True))
         return EXIT_OK
     from .paper import reproduce  # matplotlib is imported only for this command
 
     runs = reproduce(args.out or "figures")
     agree = sum(run.agrees for run in runs.values())
     details = [text for run in runs.values() for text, ok in run.checks[1:] if not ok]
-    print(f"{agree} of {len(runs)} cases agree with the paper on stick-slip")
+    _print(f"{agree} of {len(runs)} cases agree with the paper on stick-slip")
     for text in details:
-        print(f"  a detail of the paper's claim that hybridrill does not reproduce: {text}")
+        _print(f"  a detail of the paper's claim that hybridrill does not reproduce: {text}")
     return EXIT_OK
 
 

@@ -35,6 +35,7 @@ __all__ = [
     "Interrupted",
     "closest",
     "did_you_mean",
+    "printable",
 ]
 
 
@@ -124,6 +125,31 @@ def did_you_mean(name: str, known: Iterable[str]) -> str:
     """
     match = closest(name, known)
     return f" (did you mean {match!r}?)" if match is not None else ""
+
+
+def printable(text: str) -> str:
+    r"""``text`` safe for a terminal: every character that is not printable (a control character
+    such as ESC, a format character such as a right-to-left override, a line separator), except
+    the line break and the tab, written as Python's ``repr`` writes it (``\x1b``, ``\u202e``),
+    so that a name in a model file cannot clear the screen or forge output.
+
+    Examples
+    --------
+    >>> print(printable("mode \x1b[2J on"))
+    mode \x1b[2J on
+    >>> print(printable("right-to-left \u202e override"))
+    right-to-left \u202e override
+    """
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c in "\n\t" else _escape(c) for c in text)
+
+
+def _escape(character: str) -> str:
+    code = ord(character)
+    if code < 0x100:
+        return f"\\x{code:02x}"
+    return f"\\u{code:04x}" if code < 0x10000 else f"\\U{code:08x}"
 
 
 class ExpressionError(ModelError):

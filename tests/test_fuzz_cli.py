@@ -8,6 +8,7 @@ import copy
 import errno
 import json
 import os
+import pathlib
 
 import pytest
 from conftest import EXAMPLES, time_limit
@@ -443,3 +444,47 @@ def test_more_jobs_than_processors_are_clamped_with_a_warning(tmp_path, capsys, 
         "running 1 local processes"
     )
     assert len(out.read_text().splitlines()) == 3
+
+
+# -- names escaped, identifiers as written, a byte-order mark -----------------------------------
+ESCAPES = (
+    pathlib.Path(THERMOSTAT)
+    .read_text()
+    .replace('name = "thermostat"', 'name = "\\u001b[2Jevil\\u202e"')
+)
+"""The thermostat named with ESC [2J (clear the screen) and a right-to-left override."""
+
+
+@pytest.mark.parametrize("command", ["run", "show", "check"])
+def test_names_reach_the_terminal_escaped(tmp_path, capsys, command):
+    model = tmp_path / "escapes.toml"
+    model.write_text(ESCAPES)
+    args = ["--t-end", "5", "--backend", "scipy"] if command == "run" else []
+    code, out, err = run(capsys, command, model, *args)
+    assert code == 0, err
+    assert "\x1b" not in out + err and "\u202e" not in out + err
+    assert "\\x1b[2Jevil\\u202e" in out
+
+
+def test_an_error_with_a_control_character_is_one_escaped_line(capsys):
+    line = refused(capsys, "unknown parameter", "run", THERMOSTAT, "--set", "\x1b[2Ja=1")
+    assert "\x1b" not in line and "--set \\x1b[2Ja: unknown parameter" in line
+
+
+@pytest.mark.parametrize("name", ["\ufb01x", "\uff54", "\U0001d42d"])  # fi ligature, full-width t
+def test_an_identifier_that_folds_is_refused_at_its_key(tmp_path, capsys, name):
+    model = tmp_path / "folds.toml"
+    model.write_text(
+        pathlib.Path(THERMOSTAT).read_text().replace('"-a*(T - env)"', f'"-a*({name} - env)"')
+    )
+    line = refused(capsys, "NFKC", "check", model)
+    assert f"{model}: automaton.modes.off.flow.T: cannot parse" in line
+    assert ascii(name) in line
+
+
+def test_a_byte_order_mark_is_skipped(tmp_path, capsys):
+    model = tmp_path / "bom.toml"
+    model.write_bytes(b"\xef\xbb\xbf" + pathlib.Path(THERMOSTAT).read_bytes())
+    code, out, err = run(capsys, "check", model)
+    assert code == 0, err
+    assert "ok: model 'thermostat'" in out

@@ -100,9 +100,10 @@ def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | Non
 def loads_model(
     text: str, *, file: str = "<string>", parameters: Mapping[str, float] | None = None
 ) -> Model:
-    """Read a model from TOML text; see :func:`load_model`."""
+    """Read a model from TOML text; see :func:`load_model`. A UTF-8 byte-order mark at the
+    start (Windows editors write one) is skipped."""
     try:
-        data = tomllib.loads(text)
+        data = tomllib.loads(text.removeprefix("\ufeff"))
     except tomllib.TOMLDecodeError as exc:
         raise ModelFileError(f"invalid TOML: {exc}", (), file) from None
     except (RecursionError, MemoryError):

@@ -24,6 +24,7 @@ import ast
 import keyword
 import math
 import re
+import unicodedata
 from collections.abc import Callable, Mapping, Sequence
 
 import sympy as sp
@@ -281,6 +282,7 @@ def _syntax_tree(text: object, builder: _Builder) -> ast.AST:
         raise builder.fail(f"syntax error ({exc.msg})") from None
     except (RecursionError, MemoryError, ValueError) as exc:
         raise builder.fail(f"too complex to parse ({type(exc).__name__})") from None
+    _check_as_written(text, builder)
     count = 0
     stack: list[tuple[ast.AST, int]] = [(tree.body, 1)]
     while stack:
@@ -297,6 +299,26 @@ def _syntax_tree(text: object, builder: _Builder) -> ast.AST:
                 continue
             stack.append((child, depth + 1))
     return tree.body
+
+
+_WORD = re.compile(r"[^\W\d]\w*")
+"""A run of word characters that starts as an identifier does (any script)."""
+
+
+def _check_as_written(text: str, builder: _Builder) -> None:
+    """Refuse a name that Python's parser would fold (NFKC normalisation: ``ﬁ`` to ``fi``,
+    ``𝐱`` to ``x``, a full-width ``ｘ`` to ``x``): the expression would silently use another
+    name than the one written."""
+    if text.isascii():
+        return
+    for match in _WORD.finditer(text):
+        word = match.group()
+        folded = unicodedata.normalize("NFKC", word)
+        if folded != word:
+            raise builder.fail(
+                f"the name {ascii(word)} is not taken as written: Python reads it as "
+                f"{folded!r} (NFKC normalisation); write {folded!r} in plain letters"
+            )
 
 
 def _check_result(expr: sp.Basic, builder: _Builder) -> None:
