@@ -31,7 +31,6 @@ import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 from scipy.integrate._ivp import bdf, lsoda, radau, rk
 
-from . import interrupts
 from .automaton import Automaton
 from .engine import dense, ready
 from .engine import state as S
@@ -47,6 +46,7 @@ from .errors import (
     TimeLimitError,
     ZenoError,
 )
+from .interrupts import checking, clear, requested
 from .options import COMPILED_METHODS, METHODS, SimulationOptions, check_span, with_settings
 from .result import Counters, Interpolants, Piece, Result, Trajectory
 from .trace import ModeTrace, StateHistory, mode_text
@@ -432,7 +432,7 @@ class _Run:
         loop = advance_stepping if self.stepping else advance
         kind = "stepping" if self.stepping else self.options.backend
         self.halting = ""
-        with interrupts.checking():  # Ctrl-C and SIGTERM: the run stops at a safe point
+        with checking():  # Ctrl-C and SIGTERM: the run stops at a safe point
             while True:
                 if not self.calls:
                     with ready(kind) as seconds:
@@ -455,7 +455,7 @@ class _Run:
     def _halt(self) -> str:
         """Why the run is to stop at this safe point: ``"interrupted"`` (a signal,
         :mod:`hybridrill.interrupts`), ``"timeout"`` (past ``max_wall_s``), or ``""``."""
-        if interrupts.requested():
+        if requested():
             return "interrupted"
         if time.perf_counter() - self.clock - self.compile_s > self.options.max_wall_s:
             return "timeout"
@@ -467,7 +467,7 @@ class _Run:
         t = float(self.A["F"][S.F_T])
         where = _shortened(self.describe())
         if reason == "interrupted":
-            signum = interrupts.clear()
+            signum = clear()
             message = (
                 f"interrupted at t = {t:.12g} ({signal.Signals(signum).name}) in mode "
                 f"{where!r}; the run is kept up to there"

@@ -16,7 +16,7 @@ import pytest
 PACKAGE = pathlib.Path(__file__).resolve().parent.parent / "hybridrill"
 
 LAYERS = (
-    ("symbolic", ("errors", "reading", "symbolic", "guards.surfaces")),
+    ("symbolic", ("errors", "interrupts", "reading", "symbolic", "guards.surfaces")),
     ("automata", ("automaton", "ports", "options", "modes", "graph", "compose", "components")),
     ("kernels", ("kernels",)),
     ("engine", ("engine", "guards")),
