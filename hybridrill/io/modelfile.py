@@ -100,9 +100,10 @@ def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | Non
 def loads_model(
     text: str, *, file: str = "<string>", parameters: Mapping[str, float] | None = None
 ) -> Model:
-    """Read a model from TOML text; see :func:`load_model`."""
+    """Read a model from TOML text; see :func:`load_model`. A UTF-8 byte-order mark at the
+    start (Windows editors write one) is skipped."""
     try:
-        data = tomllib.loads(text)
+        data = tomllib.loads(text.removeprefix("\ufeff"))
     except tomllib.TOMLDecodeError as exc:
         raise ModelFileError(f"invalid TOML: {exc}", (), file) from None
     except (RecursionError, MemoryError):
@@ -279,7 +280,7 @@ def _read_simulation(table: Table | None):
         raise table.error(f"t_end ({t_end:g}) must be later than t_start ({t_start:g})", "t_end")
     settings = {}
     for key, kind in _SETTINGS.items():
-        if key == "max_step":  # inf (no limit) is its default, and may be written
+        if key in ("max_step", "max_wall_s"):  # inf (no limit) is the default, may be written
             value = table.take_number(key, allow_infinity=True)
         else:
             value = getattr(table, f"take_{kind}")(key)
