@@ -377,6 +377,7 @@ def _run(args) -> int:
     if args.no_trajectory and stick_modes(model) is not None and not stepping:
         recorder = Recorder(model, parameters, args.t_end, args.window)
     code = EXIT_OK
+    progress = _Progress(model.name, t_end)
     try:
         result = model.simulate(
             parameters=parameters,
@@ -389,11 +390,13 @@ def _run(args) -> int:
             dt=args.step,
             dense=False if args.no_trajectory else None,
             observe=recorder,
+            progress=progress,
         )
     except Interrupted as stop:  # what was computed is still printed/written
         result, code = stop.result, interrupts.exit_code(stop)
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
+    progress.done(result)
     metrics = model_metrics(model, result, args.window, recorder)
     if args.csv:
         try:
@@ -413,6 +416,38 @@ def _run(args) -> int:
     elif result.status == Interrupted.status:
         _print(f"hybridrill: {result.message}", file=sys.stderr)
     return code
+
+
+class _Progress:
+    """Says on standard error how far a long run is: after :data:`SAY_AFTER` seconds of
+    wall-clock time, then every :data:`SAY_EVERY` seconds, and once more when it ends."""
+
+    def __init__(self, name: str, t_end: float | None):
+        self.name, self.t_end = name, t_end
+        self.said = -math.inf
+
+    def __call__(self, t: float, wall: float) -> None:
+        if wall >= SAY_AFTER and wall - self.said >= SAY_EVERY:
+            of = f" of {self.t_end:g}" if self.t_end is not None else ""
+            _print(
+                f"hybridrill: {self.name}: t = {t:.4g}{of} s after {wall:.1f} s", file=sys.stderr
+            )
+            self.said = wall
+
+    def done(self, result) -> None:
+        if self.said > -math.inf:
+            simulate_s = result.timing["simulate_s"]
+            _print(
+                f"hybridrill: {self.name}: {result.status} at t = {result.t_final:.6g} s, "
+                f"{simulate_s:.1f} s",
+                file=sys.stderr,
+            )
+
+
+SAY_AFTER = 2.0
+"""Seconds of a run before the command line says how far it is."""
+SAY_EVERY = 5.0
+"""Seconds between two such lines."""
 
 
 def _stopped(result) -> None:

@@ -114,6 +114,7 @@ class Model:
         parameters: Mapping[str, float] | None = None,
         t_end: float | None = None,
         observe=None,
+        progress=None,
         **settings: object,
     ) -> Result:
         """Simulate the model; see :func:`hybridrill.simulate`.
@@ -126,6 +127,8 @@ class Model:
             End time overriding ``[simulation] t_end``.
         observe : callable, optional
             Called with every integration segment (see :func:`hybridrill.simulate`).
+        progress : callable, optional
+            ``progress(t, wall)`` as the run goes (see :func:`hybridrill.simulate`).
         **settings
             Simulation settings overriding the file's (``rtol=1e-10``).
         """
@@ -138,6 +141,7 @@ class Model:
                 parameters=parameters,
                 options=self.options(**settings),
                 observe=observe,
+                progress=progress,
             )
 
     def simulate_many(

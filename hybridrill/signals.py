@@ -112,7 +112,7 @@ def stored_signals(
         t = times[chunk]
         after = second[start : start + CHUNK]
         vectors = result.trace.vectors_at(np.where(after, t, np.nextafter(t, -np.inf)))
-        states = np.ascontiguousarray(trajectory.points[chunk].T)
+        states = trajectory.points[chunk].T  # (a view: _evaluate wants it time-major again)
         values = _evaluate(result.automaton, result.parameters, names, t, states, vectors, aliases)
         for name in names:
             parts[name].append(values[name])

@@ -70,6 +70,7 @@ def simulate(
     initial_mode: Hashable | None = None,
     options: SimulationOptions | None = None,
     observe: Callable[[Piece], None] | None = None,
+    progress: Callable[[float, float], None] | None = None,
     **settings: object,
 ) -> Result:
     """Simulate a hybrid automaton from ``t_start`` to ``t_end``.
@@ -95,6 +96,11 @@ def simulate(
         Called with every integration segment (a :class:`~hybridrill.result.Piece` with its
         dense output) as soon as it is done, in time order; so that a run that keeps no dense
         output (``dense=False``) can still be measured (:class:`hybridrill.analysis.Recorder`).
+    progress : callable, optional
+        Called as ``progress(t, wall)`` each time the run returns to Python between calls of
+        the compiled loop (about every thousand steps; the time stepping's every ten thousand):
+        the time reached and the wall-clock seconds since the run began, its compile left out.
+        The command line says from it how far a long run is.
 
     Returns
     -------
@@ -133,6 +139,7 @@ def simulate(
     check_span(options, t_start, t_end)
     run = _Run(automaton, t_start, t_end, parameters, initial_state, initial_mode, options)
     run.observe = observe
+    run.progress = progress
     return run.execute()
 
 
@@ -412,6 +419,7 @@ class _Run:
         self.A["F"][S.F_T] = t_start
         self.A["I"][S.I_PHASE] = S.P_ENTER
         self.observe: Callable[[Piece], None] | None = None
+        self.progress: Callable[[float, float], None] | None = None
         self.message = ""
         self.compile_s = _compile_clock() - compiled_before
 
@@ -451,6 +459,9 @@ class _Run:
                 reason = self.halting or self._halt()
                 if reason:
                     raise self.halted(reason)
+                if self.progress is not None:
+                    wall = time.perf_counter() - self.clock - self.compile_s
+                    self.progress(float(self.A["F"][S.F_T]), wall)
 
     def _halt(self) -> str:
         """Why the run is to stop at this safe point: ``"interrupted"`` (a signal,

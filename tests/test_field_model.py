@@ -309,3 +309,21 @@ def test_show_of_a_field_string_is_short(capsys):
     assert "string: 1000 cells (cell1 ... cell1000, 2.5 m each)" in out
     assert "break-off torque (integral Fc dx): 9639.5 N m at mu = 0.3" in out
     assert "[cell601" in out and "[cell602" not in out  # the first contact cell, and no more
+
+
+def test_a_long_run_says_how_far_it_is(capsys):
+    """``hybridrill run`` says on stderr how far a run is after 2 s, then every 5 s, and how it
+    ended; a short run says nothing."""
+    from hybridrill.cli import _Progress
+
+    progress = _Progress("field", 60.0)
+    for t, wall in ((1.0, 0.5), (5.0, 2.1), (6.0, 3.0), (30.0, 7.2), (31.0, 8.0)):
+        progress(t, wall)
+    err = capsys.readouterr().err.splitlines()
+    assert err == [
+        "hybridrill: field: t = 5 of 60 s after 2.1 s",
+        "hybridrill: field: t = 30 of 60 s after 7.2 s",
+    ]
+    quiet = _Progress("short", 1.0)
+    quiet(0.5, 0.1)
+    assert capsys.readouterr().err == ""
