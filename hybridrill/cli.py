@@ -435,11 +435,11 @@ class _Progress:
             self.said = wall
 
     def done(self, result) -> None:
-        if self.said > -math.inf:
+        if self.said > -math.inf:  # (a long run: its metrics may take a while too)
             simulate_s = result.timing["simulate_s"]
             _print(
                 f"hybridrill: {self.name}: {result.status} at t = {result.t_final:.6g} s, "
-                f"{simulate_s:.1f} s",
+                f"{simulate_s:.1f} s; measuring it",
                 file=sys.stderr,
             )
 

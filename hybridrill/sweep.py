@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from .analysis import classify, model_metrics
+from .analysis.field import STRING_METRICS
 from .errors import Interrupted, ModelError, SimulationStopped
 from .io.files import naming, replace_atomically
 
@@ -73,26 +74,7 @@ METRIC_COLUMNS = (
     "torque_fluctuation_u",
     "return_map_converged",
 )
-STRING_METRIC_COLUMNS = (
-    "window_start",
-    "window_end",
-    "torque_max",
-    "torque_min",
-    "torque_mean",
-    "period",
-    "period_cv",
-    "breakoff_torque",
-    "breakoff_time",
-    "stick_slip",
-    "stick_fraction",
-    "n_stick_phases",
-    "bit_speed_max",
-    "bit_speed_min",
-    "bit_speed_mean",
-    "severity",
-    "stuck_fraction_mean",
-    "stuck_fraction_max",
-)
+STRING_METRIC_COLUMNS = ("window_start", "window_end", *STRING_METRICS)
 """The metric columns of a model with a ``[string]``
 (:func:`hybridrill.analysis.string_metrics`)."""
 

@@ -11,6 +11,7 @@ from conftest import EXAMPLES
 import hybridrill.trace as trace_module
 from hybridrill import load_model, loads_model
 from hybridrill.analysis import model_metrics, stuck_fraction, stuck_mask
+from hybridrill.analysis.field import STRING_METRICS
 from hybridrill.cli import main
 from hybridrill.components import field_string, synthetic_geometry
 from hybridrill.components.field import stable_step
@@ -202,6 +203,7 @@ def test_mode_vectors_from_checkpoints_are_those_replayed(small, monkeypatch):
 def test_metrics_of_the_string(small):
     model, result = small
     metrics = model_metrics(model, result, (3.0, 6.0))
+    assert set(metrics) == {"window", "classification", *STRING_METRICS}  # the sweep's columns
     times, values = stored_signals(result, ["tau_m"], (3.0, 6.0), model.outputs)
     assert metrics["torque_max"] == values["tau_m"].max()
     assert metrics["torque_min"] == values["tau_m"].min()

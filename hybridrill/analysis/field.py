@@ -25,8 +25,29 @@ __all__ = [
     "breakoff",
     "oscillation_period",
     "first_release",
+    "STRING_METRICS",
     "PERIOD_HYSTERESIS",
 ]
+
+STRING_METRICS = (
+    "torque_max",
+    "torque_min",
+    "torque_mean",
+    "period",
+    "period_cv",
+    "breakoff_torque",
+    "breakoff_time",
+    "stick_slip",
+    "stick_fraction",
+    "n_stick_phases",
+    "bit_speed_max",
+    "bit_speed_min",
+    "bit_speed_mean",
+    "severity",
+    "stuck_fraction_mean",
+    "stuck_fraction_max",
+)
+"""The keys of :func:`string_metrics` besides ``window``, in the order a sweep writes them."""
 
 PERIOD_HYSTERESIS = 0.25
 """An oscillation's cycle begins where the signal rises through its mean plus this fraction of
