@@ -1,6 +1,8 @@
 """Exports: DOT of the automaton and the port graph, SpaceEx XML and its round trip, LaTeX."""
 
 import re
+import shutil
+import subprocess
 import xml.etree.ElementTree as ET
 from collections import deque
 
@@ -12,6 +14,7 @@ from hybridrill import Edge, HybridAutomaton, Mode, ModelError, PortGraph
 from hybridrill.components import rotary_table
 from hybridrill.io.exports import (
     FORMATS,
+    LABEL_WIDTH,
     SPACEEX_NAMESPACE,
     export,
     from_spaceex,
@@ -150,30 +153,58 @@ def test_dot_labels_show_conditions_and_priorities():
     assert r'"a" -> "b" [label="go\nx - 1 crosses 0 (either)\nif x > 0\npriority 2"];' in to_dot(a)
 
 
-def test_dot_of_navarro_has_the_reachable_product_modes_and_the_port_graph(navarro):
-    flat, graph = navarro.automaton, navarro.graph
+def test_dot_of_the_composition_has_the_reachable_product_modes(navarro):
+    flat = navarro.automaton
     modes, edges = bfs(flat)
     assert (len(modes), len(edges)) == (9, 27)  # pid linear/high/low x bit stick/transition/slip
     assert reachable(flat) == (tuple(modes), tuple(edges))
-    text = export(navarro, "dot")
-    assert text.count('subgraph "cluster_automaton"') == text.count('subgraph "cluster_ports"') == 1
-    assert text.count("{") == text.count("}") - text.count(r"\}")
-    nodes = re.findall(r'^    "mode\.(\w+)" \[label="([^"]*)"\];$', text, re.M)
+    text = to_dot(flat)
+    nodes = re.findall(r'^  "(\w+)" \[label="([^"]*)"\];$', text, re.M)
     assert [n for n, _ in nodes] == [mode_name(flat, k) for k in modes]
     assert ("run__high__run__slip__run__run__run", r"pid=high\nbit=slip") in nodes
-    arrows = re.findall(r'^    "mode\.(\w+)" -> "mode\.(\w+)" \[label="([^"]*)"\];$', text, re.M)
+    arrows = re.findall(r'^  "(\w+)" -> "(\w+)" \[label="([^"]*)"\];$', text, re.M)
     assert [(s, t) for s, t, _ in arrows] == [
         (mode_name(flat, e.source), mode_name(flat, e.target)) for e in edges
     ]
     for (_, _, label), edge in zip(arrows, edges):
-        assert label.startswith(edge.label + r"\n" + sp.sstr(edge.guard) + " crosses 0 (")
+        assert label.startswith(edge.label + r"\n")
         assert f"({edge.direction})" in label
+        unwrapped = label.replace(r"\n  ", " ")  # the continuation lines of a wrapped label
+        assert sp.sstr(edge.guard) + " crosses 0 (" in unwrapped
         for state, value in edge.reset.items():
-            assert f"{state} := {sp.sstr(value)}" in label
-    assert any(r"\nbit.omega := 0" in label for _, _, label in arrows)
+            assert f"{state} := {sp.sstr(value)}" in unwrapped
+        assert all(len(line) <= LABEL_WIDTH for line in label.split(r"\n")[1:])
+
+
+def test_dot_of_navarro_is_the_port_graph_and_a_cluster_per_switching_component(navarro):
+    graph = navarro.graph
+    text = export(navarro, "dot")
+    assert "rankdir=TB;" in text
+    clusters = re.findall(r'^  subgraph "cluster_(\w+)" \{$', text, re.M)
+    assert clusters == ["ports", "pid", "bit"]  # the other five components have one mode
+    assert text.count("{") == text.count("}") - text.count(r"\}")
     for source, target in graph.connections:
         (co, po), (ci, pi) = source.split("."), target.split(".")
         assert f'"component.{co}":"out_{po}" -> "component.{ci}":"in_{pi}"' in text
+    for component in ("pid", "bit"):  # each component's own modes and edges, local names
+        sub = graph.components[component].automaton
+        nodes = re.findall(rf'^    "{component}\.(\w+)" \[label="(\w+)"\];$', text, re.M)
+        assert [n for n, _ in nodes] == list(sub.modes)
+        arrows = re.findall(rf'^    "{component}\.(\w+)" -> "{component}\.(\w+)" \[', text, re.M)
+        assert arrows == [(e.source, e.target) for e in sub.edges]
+    assert r'"bit.transition" -> "bit.stick" [label="transition->stick\n' in text
+    labels = re.findall(r' -> .*\[label="([^"]*)"\];$', text, re.M)  # the arrows' labels
+    assert max(len(line) for label in labels for line in label.split(r"\n")) <= LABEL_WIDTH
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="needs Graphviz (dot)")
+def test_dot_of_navarro_renders_compact(navarro):
+    svg = subprocess.run(
+        ["dot", "-Tsvg"], input=export(navarro, "dot"), capture_output=True, text=True, timeout=60
+    ).stdout
+    size = re.search(r'width="([\d.]+)pt" height="([\d.]+)pt"', svg)
+    width, height = float(size.group(1)), float(size.group(2))
+    assert width < 2500 and height < 1000  # 16,028 x 957 pt with the product modes, left to right
 
 
 def test_port_graph_dot_has_every_component_and_connection(navarro):

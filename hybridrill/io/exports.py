@@ -6,8 +6,9 @@ Three text formats, one function each, and :func:`export`, which picks one for a
 * **DOT** (:func:`to_dot`, :func:`port_graph_dot`): the automaton with one node per mode and one
   arrow per edge, labelled with the edge's name, guard, direction, condition, priority and
   reset; and the port graph, one record node per component (inputs on the left, outputs on the
-  right) and one arrow per connection. For a model of components :func:`export` writes both in
-  one ``digraph``, as the clusters ``cluster_automaton`` and ``cluster_ports``.
+  right) and one arrow per connection. For a model of components :func:`export` writes one
+  compact ``digraph``: the port graph (``cluster_ports``) and each component's own mode graph
+  (``cluster_NAME``, for the components with more than one mode).
 * **SpaceEx** (:func:`to_spaceex`, read back by :func:`from_spaceex`): the automaton in the
   SpaceEx model format (``sspaceex`` XML), a base component and a network component ``system``
   that binds the parameters to their default values. SpaceEx can express only polynomial
@@ -46,6 +47,7 @@ Examples
 from __future__ import annotations
 
 import re
+import textwrap
 import xml.etree.ElementTree as ET
 from collections import deque
 from collections.abc import Hashable, Iterable, Mapping, Sequence
@@ -71,6 +73,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "FORMATS",
     "MAX_MODES",
+    "LABEL_WIDTH",
     "SPACEEX_NAMESPACE",
     "export",
     "reachable",
@@ -116,8 +119,9 @@ def export(model: Model, fmt: str) -> str:
     model : Model
         A model read from a file (:func:`~hybridrill.io.modelfile.load_model`).
     fmt : {"dot", "spaceex", "latex"}
-        ``dot``: the automaton and, for a model of components, the port graph, as two clusters
-        of one digraph; ``spaceex``: :func:`to_spaceex`; ``latex``: :func:`to_latex`.
+        ``dot``: the automaton, or for a model of components the port graph and each
+        switching component's own modes, as clusters of one digraph; ``spaceex``:
+        :func:`to_spaceex`; ``latex``: :func:`to_latex`.
 
     Returns
     -------
@@ -135,7 +139,7 @@ def export(model: Model, fmt: str) -> str:
         if fmt == "dot":
             if model.graph is None:
                 return to_dot(model.automaton)
-            return _combined_dot(model.name, model.automaton, model.graph)
+            return _combined_dot(model.name, model.graph)
         if fmt == "spaceex":
             return to_spaceex(model.automaton, t_start=model.t_start)
         return to_latex(model.automaton)
@@ -269,14 +273,30 @@ def _quote(text: str) -> str:
     return f'"{escaped}"'
 
 
+LABEL_WIDTH = 48
+"""The widest line of an arrow's label in DOT, in characters: a longer guard, condition or
+reset is wrapped at its spaces (between the terms of a sum), so that no label stretches a
+drawing."""
+
+
+def _wrapped(text: str) -> list[str]:
+    """``text`` in lines of at most :data:`LABEL_WIDTH` characters, broken at spaces (a term
+    longer than that stays whole); continuation lines are indented."""
+    return textwrap.wrap(
+        text, LABEL_WIDTH, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False
+    ) or [text]
+
+
 def _edge_text(edge: Edge) -> str:
-    """An edge's DOT label: name, crossing, condition, priority, reset, one per line."""
-    lines = [edge.label, f"{sp.sstr(edge.guard)} crosses 0 ({edge.direction})"]
+    """An edge's DOT label: name, crossing, condition, priority, reset, one per line, each
+    wrapped at :data:`LABEL_WIDTH` characters."""
+    lines = [edge.label, *_wrapped(f"{sp.sstr(edge.guard)} crosses 0 ({edge.direction})")]
     if edge.condition is not None:
-        lines.append(f"if {sp.sstr(edge.condition)}")
+        lines.extend(_wrapped(f"if {sp.sstr(edge.condition)}"))
     if edge.priority:
         lines.append(f"priority {edge.priority}")
-    lines.extend(f"{state} := {sp.sstr(value)}" for state, value in edge.reset.items())
+    for state, value in edge.reset.items():
+        lines.extend(_wrapped(f"{state} := {sp.sstr(value)}"))
     return "\n".join(lines)
 
 
@@ -373,25 +393,38 @@ def port_graph_dot(graph: PortGraph) -> str:
     return "\n".join([*head, *_graph_statements(graph), "}"]) + "\n"
 
 
-def _combined_dot(name: str, automaton: Automaton, graph: PortGraph) -> str:
-    """Both graphs of a model of components, as two clusters of one digraph; node ids are
-    prefixed ``mode.`` and ``component.``."""
+def _combined_dot(name: str, graph: PortGraph) -> str:
+    """A model of components in one digraph: the port graph (cluster ``cluster_ports``, node
+    ids prefixed ``component.``) and, for every component with more than one mode, its own
+    mode graph in its local names (cluster ``cluster_NAME``, node ids prefixed ``NAME.``); top
+    to bottom, each cluster compact. The product of the modes is not drawn (its arrows repeat
+    each component's edge once per mode of the others): :func:`to_dot` of the composition
+    draws it."""
     lines = [
         f"digraph {_quote(name)} {{",
-        "  rankdir=LR;",
-        '  subgraph "cluster_automaton" {',
-        f"    label={_quote('composition: the product modes reachable from the initial mode')};",
-        "    node [shape=box, style=rounded];",
-        *("  " + line for line in _automaton_statements(automaton, "mode.")),
-        "  }",
+        "  rankdir=TB;",
+        "  newrank=true;",
+        "  node [fontsize=10];",
+        "  edge [fontsize=9];",
         '  subgraph "cluster_ports" {',
         f"    label={_quote('port graph')};",
         "    node [shape=record];",
         *("  " + line for line in _graph_statements(graph, "component.")),
         "  }",
-        "}",
     ]
-    return "\n".join(lines) + "\n"
+    for component, subsystem in graph.components.items():
+        automaton = subsystem.automaton
+        if len(automaton.modes) < 2:
+            continue
+        title = f"{component} ({subsystem.type_name}): its modes"
+        lines += [
+            f"  subgraph {_quote('cluster_' + component)} {{",
+            f"    label={_quote(title)};",
+            "    node [shape=box, style=rounded];",
+            *("  " + line for line in _automaton_statements(automaton, f"{component}.")),
+            "  }",
+        ]
+    return "\n".join([*lines, "}"]) + "\n"
 
 
 # -- SpaceEx: writing --------------------------------------------------------------------------
