@@ -111,7 +111,8 @@ class Composition(Automaton):
         for part in self.parts:
             a, c = part.automaton, part.name
             states.extend(f"{c}.{s}" for s in a.states)
-            initial.update({f"{c}.{s}": v for s, v in a.initial_state.items()})
+            start = {**a.initial_state, **graph.initial(c)}
+            initial.update({f"{c}.{s}": v for s, v in start.items()})
             for p, default in a.parameters.items():
                 value = part.values.get(p, default)
                 if not isinstance(value, sp.Expr):
@@ -123,7 +124,7 @@ class Composition(Automaton):
         self.output_names = tuple(output_names)
         self.symbols = {"t": TIME, **{n: sp.Symbol(n) for n in (*states, *parameters)}}
         self.initial_state = initial
-        self.initial_mode = tuple(p.automaton.initial_mode for p in self.parts)
+        self.initial_mode = tuple(graph.initial_mode(p.name) for p in self.parts)
         self._static = {p.name: self._static_substitution(p) for p in self.parts}
         self._values: tuple | None = None  # the numeric map of part_values, made on first use
         self._held: tuple | None = None  # the last parameter values that met the constraints

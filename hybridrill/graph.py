@@ -2,7 +2,8 @@
 
 A :class:`PortGraph` holds named components (:class:`~hybridrill.ports.Subsystem`) and the
 connections between their ports, in one :mod:`networkx` multigraph, :attr:`PortGraph.graph`:
-a node per component (attributes ``subsystem``, ``values``, ``type``), an edge per connection
+a node per component (attributes ``subsystem``, ``values``, ``type``, and ``initial`` and
+``initial_mode`` where it starts from other values than its subsystem's), an edge per connection
 (attributes ``source`` and ``target``, the ports, and ``kind``). It keeps nothing else.
 :meth:`PortGraph.check` verifies that every input is driven exactly once (or has a default),
 that connected ports carry the same kind, and that there is no algebraic loop (a cycle through
@@ -13,6 +14,7 @@ checks, whose topological order is the order in which a composed model evaluates
 
 from __future__ import annotations
 
+import math
 from collections.abc import Collection, Iterator, Mapping
 
 import networkx as nx
@@ -95,6 +97,57 @@ class PortGraph:
         self.graph.add_node(name, subsystem=subsystem, values=checked, type=subsystem.type_name)
         return self
 
+    def set_initial(
+        self, component: str, values: Mapping[str, float], mode: str | None = None
+    ) -> PortGraph:
+        """Start ``component`` from other values of its states than its subsystem's initial
+        state (the states not named keep theirs), and in ``mode`` if given. Returns the graph.
+
+        Raises
+        ------
+        PortGraphError
+            If the component is unknown, a name is not one of its states (with the closest
+            state), a value is not a finite number (located at ``(component, "initial",
+            state)``), or ``mode`` is not one of its modes (at ``(component,
+            "initial_mode")``).
+        """
+        if component not in self.graph:
+            known = list(self.graph)
+            raise PortGraphError(
+                f"unknown component {component!r}{did_you_mean(component, known)}",
+                (component, "initial"),
+            )
+        states = self.subsystem(component).automaton.states
+        checked = dict(self.initial(component))
+        for state, value in values.items():
+            path = (component, "initial", state)
+            if state not in states:
+                raise PortGraphError(
+                    f"component {component!r} ({self.subsystem(component).type_name}) has no "
+                    f"state {state!r}{did_you_mean(state, states)}; its states: "
+                    f"{', '.join(states) or 'none'}",
+                    path,
+                )
+            number = value if isinstance(value, (int, float)) else math.nan
+            if isinstance(value, bool) or not math.isfinite(number):
+                raise PortGraphError(
+                    f"the initial value of {component}.{state} must be a finite number, got "
+                    f"{value!r}",
+                    path,
+                )
+            checked[state] = float(number)
+        modes = list(self.subsystem(component).automaton.modes)
+        if mode is not None and mode not in modes:
+            raise PortGraphError(
+                f"component {component!r} has no mode {mode!r}{did_you_mean(mode, modes)}; its "
+                f"modes: {', '.join(modes)}",
+                (component, "initial_mode"),
+            )
+        self.graph.nodes[component]["initial"] = checked
+        if mode is not None:
+            self.graph.nodes[component]["initial_mode"] = mode
+        return self
+
     def _value(self, component: str, key: str, value: object) -> float | sp.Expr:
         path = (component, key)
         if isinstance(value, str):
@@ -160,6 +213,16 @@ class PortGraph:
         given = self.values(component)
         parameters = self.subsystem(component).automaton.parameters
         return {k: v for k, v in parameters.items() if k not in given}
+
+    def initial(self, component: str) -> Mapping[str, float]:
+        """The initial values given to states of ``component`` (:meth:`set_initial`)."""
+        return self.graph.nodes[component].get("initial", {})
+
+    def initial_mode(self, component: str) -> str:
+        """The mode ``component`` starts in: as given to :meth:`set_initial`, else its
+        subsystem's."""
+        node = self.graph.nodes[component]
+        return node.get("initial_mode", node["subsystem"].automaton.initial_mode)
 
     def driver(self, component: str, port: str) -> tuple[str, str] | None:
         """The output ``(component, port)`` that drives input ``port`` of ``component``, or

@@ -322,3 +322,70 @@ def test_a_schema_key_is_not_taken_for_a_misspelt_required_one():
 def test_an_unknown_override_suggests_the_parameter():
     with pytest.raises(ModelError, match=r"unknown parameter 'Omga' \(did you mean 'Omega'\?\)"):
         loads_model(BASE, parameters={"Omga": 3.0})
+
+
+# -- initial states of components ----------------------------------------------------------------
+NAVARRO = (EXAMPLES / "navarro2004.toml").read_text()
+BIT_KEYS = "gamma_b = 0.9"
+
+
+def test_components_start_from_the_initial_values_and_mode_of_their_tables():
+    text = NAVARRO.replace(
+        BIT_KEYS, f'{BIT_KEYS}\ninitial = {{ omega = 16.0 }}\ninitial_mode = "slip"'
+    )
+    text = text.replace("Tcr = 0.5", "Tcr = 0.5\ninitial = { omega = 16.0, phi = 0.25 }")
+    model = loads_model(text, file="start.toml")
+    a = model.automaton
+    assert a.initial_state == {
+        "table.phi": 0.25,
+        "table.omega": 16.0,
+        "pid.y": 0.0,
+        "bit.phi": 0.0,
+        "bit.omega": 16.0,
+    }
+    assert a.mode_label(a.initial_mode)["bit"] == "slip"
+    result = model.simulate(t_end=0.05)
+    assert result.trace.modes[0] == a.initial_mode
+    start = result.trajectory(0.0)
+    assert start[a.states.index("bit.omega")] == 16.0 and start[a.states.index("table.phi")] == 0.25
+    assert loads_model(NAVARRO).automaton.initial_state["bit.omega"] == 0.0  # the default: rest
+
+
+@pytest.mark.parametrize(
+    "entry, key, message",
+    [
+        (
+            "initial = { omgea = 1.0 }",
+            "components.bit.initial.omgea",
+            "component 'bit' (bit) has no state 'omgea' (did you mean 'omega'?); its states: phi, "
+            "omega",
+        ),
+        (
+            "initial = { omega = inf }",
+            "components.bit.initial.omega",
+            "the initial value of bit.omega must be a finite number, got inf",
+        ),
+        (
+            "initial = { omega = nan }",
+            "components.bit.initial.omega",
+            "the initial value of bit.omega must be a finite number, got nan",
+        ),
+        (
+            'initial = { omega = "16" }',
+            "components.bit.initial.omega",
+            "must be a finite number, got '16'",
+        ),
+        ("initial = 16.0", "components.bit.initial", "expected a table, got the number 16.0"),
+        (
+            'initial_mode = "slp"',
+            "components.bit.initial_mode",
+            "component 'bit' has no mode 'slp' (did you mean 'slip'?); its modes: stick, "
+            "transition, slip",
+        ),
+    ],
+)
+def test_initial_states_of_components_are_checked_at_their_key(entry, key, message):
+    with pytest.raises(ModelFileError) as info:
+        loads_model(NAVARRO.replace(BIT_KEYS, f"{BIT_KEYS}\n{entry}"), file="start.toml")
+    assert str(info.value).startswith(f"start.toml: {key}: ")
+    assert message in str(info.value)

@@ -7,6 +7,8 @@
     law = "stribeck"          # options of the type
     Jb = 0.0318               # parameters: numbers, or expressions of [parameters]
     Rb = "10*scale"
+    initial = { omega = 16.0 }  # optional: values of its states (the others keep theirs)
+    initial_mode = "slip"       # optional: the mode it starts in
 
     [[connections]]
     from = "pipe.torque"
@@ -53,9 +55,11 @@ def read_graph(
         raise components.error("a model of components needs at least one [components.NAME]")
     for cname in list(components.keys()):
         table = required_table(components, cname)  # one of its keys
-        subsystem, values = _read_component(table, parameters)
+        subsystem, values, initial = _read_component(table, parameters)
         try:
             graph.add(cname, subsystem, **values)
+            if initial is not None:
+                graph.set_initial(cname, *initial)
         except ModelError as exc:
             path = ("components", *exc.path) if exc.path else table.path
             raise _located(exc, table, path) from None
@@ -106,10 +110,12 @@ def _read_component(table: Table, parameters: Mapping[str, float]):
         subsystem = factory(**options)
     except ModelError as exc:
         raise table.error(exc.message) from None
+    initial = table.take_table("initial")
+    mode = table.take_str("initial_mode")
     values = {}
     known = subsystem.automaton.parameters
     for key, value in table.take_items():
-        if key in ("type", *options):
+        if key in ("type", "initial", "initial_mode", *options):
             continue
         if key not in known:
             hint = did_you_mean(key, [*known, *options_of(factory)])
@@ -124,7 +130,9 @@ def _read_component(table: Table, parameters: Mapping[str, float]):
                 key,
             )
         values[key] = _value(table, key, value)
-    return subsystem, values
+    # where it starts, as written: the port graph checks the names and the numbers
+    start = None if initial is None else dict(initial.take_items())
+    return subsystem, values, (start or {}, mode) if start is not None or mode else None
 
 
 def options_of(factory) -> list[str]:
@@ -191,7 +199,7 @@ def _read_custom(table: Table, parameters: Mapping[str, float]):
         subsystem = Subsystem(automaton, ports, type_name="automaton")
     except ModelError as exc:
         raise table.error(exc.message) from None
-    return subsystem, values
+    return subsystem, values, None
 
 
 def _port(table: Table, name: str, kind: str, direction: str, default) -> Port:
