@@ -66,6 +66,10 @@ class Model:
         :meth:`simulate` refuses them.
     analysis : Analysis
         The ``[analysis]`` table: the stuck modes and the speed the stick-slip metrics use.
+    units : dict of str to str
+        The ``[units]`` table: the unit of ``t`` and of states, outputs, aliases and parameters
+        as the file writes them (``T = "degC"``); :func:`hybridrill.units.signal_units` adds
+        the units the library's components declare.
     """
 
     name: str
@@ -79,6 +83,7 @@ class Model:
     string: StringLayout | None = None
     structural: frozenset[str] = frozenset()
     analysis: Analysis = Analysis()
+    units: Mapping[str, str] = field(default_factory=dict)
 
     def summary(self) -> str:
         """One line: the model's size."""

@@ -24,6 +24,7 @@ from .model import Model
 from .plotting import Panel, plot_panels
 from .result import Result
 from .signals import signals
+from .units import signal_units
 
 __all__ = ["Case", "Figure", "CASES", "FIGURES", "CaseResult", "reproduce", "load_paper_model"]
 
@@ -68,8 +69,8 @@ CASES: tuple[Case, ...] = (
         "3.1",
         SECTION_II,
         {"Omega": 17.0},
-        "Omega = 17, Wob = 1",
-        "no stick-slip (the bit settles to Omega)",
+        "Ω = 17, Wob = 1",
+        "no stick-slip (the bit settles to Ω)",
         False,
     ),
     Case(
@@ -77,7 +78,7 @@ CASES: tuple[Case, ...] = (
         "3.2-3.3",
         SECTION_II,
         {},
-        "Omega = 16, Wob = 1",
+        "Ω = 16, Wob = 1",
         "stick-slip; large torque fluctuations; u oscillates",
         True,
     ),
@@ -86,7 +87,7 @@ CASES: tuple[Case, ...] = (
         "3.4",
         SECTION_II,
         {"Wob0": 0.1472},
-        "Omega = 16, Wob = 0.1472",
+        "Ω = 16, Wob = 0.1472",
         "no stick-slip",
         False,
     ),
@@ -95,7 +96,7 @@ CASES: tuple[Case, ...] = (
         "5.1-5.2",
         SECTION_II,
         {"Kw": 0.1},
-        "Omega = 16, Wob0 = 1, Kw = 0.1",
+        "Ω = 16, Wob0 = 1, Kw = 0.1",
         "stick-slip suppressed",
         False,
     ),
@@ -104,7 +105,7 @@ CASES: tuple[Case, ...] = (
         "5.3-5.4",
         SECTION_II,
         {"ka": 0.01, "ca": 0.07},
-        "Omega = 16, Wob = 1, ka = 0.01, ca = 0.07",
+        "Ω = 16, Wob = 1, ka = 0.01, ca = 0.07",
         "stick-slip suppressed; u and Tb smaller than with Kw",
         False,
     ),
@@ -113,7 +114,7 @@ CASES: tuple[Case, ...] = (
         "7.1-7.2",
         SECTION_II,
         {"ka": 1e-5, "ca": 4e-5},
-        "Omega = 16, Wob = 1, ka = 1e-5, ca = 4e-5",
+        "Ω = 16, Wob = 1, ka = 1e-5, ca = 4e-5",
         "stick-slip remains",
         True,
     ),
@@ -122,7 +123,7 @@ CASES: tuple[Case, ...] = (
         "7.3-7.4",
         SECTION_II,
         {"ka": 0.01, "ca": 0.6},
-        "Omega = 16, Wob = 1, ka = 0.01, ca = 0.6",
+        "Ω = 16, Wob = 1, ka = 0.01, ca = 0.6",
         "bit never stuck after breakaway",
         False,
     ),
@@ -131,7 +132,7 @@ CASES: tuple[Case, ...] = (
         "4.1-4.2",
         SECTION_III,
         {"Omega": 5.0},
-        "Section III law, Omega = 5, Wob0 = 10",
+        "Section III law, Ω = 5, Wob0 = 10",
         "stick-slip, with backward bit motion at stick-to-slip",
         True,
     ),
@@ -140,7 +141,7 @@ CASES: tuple[Case, ...] = (
         "4.3-4.4",
         SECTION_III,
         {"Omega": 20.0},
-        "Section III law, Omega = 20, Wob0 = 10",
+        "Section III law, Ω = 20, Wob0 = 10",
         "no stick-slip",
         False,
     ),
@@ -149,18 +150,23 @@ CASES: tuple[Case, ...] = (
         "6",
         SECTION_III,
         {"Omega": 5.0, "Kw": 10.0},
-        "Section III law, Omega = 5, Wob0 = 10, Kw = 10",
-        "stick-slip cycles suppressed, omega_b still oscillates",
+        "Section III law, Ω = 5, Wob0 = 10, Kw = 10",
+        "stick-slip cycles suppressed, ω_b still oscillates",
         False,
     ),
 )
 """The paper's cases, as in the spec's table."""
 
-SPEEDS = Panel(("omega_r", "omega_b"), "Velocity (rad/s)")
-TORQUES = Panel(("T_b", "u"), "Control u, bit torque (N m)")
-BIT_TORQUE = Panel(("T_b",), "Bit torque (N m)")
-PORTRAIT = Panel(("T_b",), "T_b (N m)", against="omega_b", xlabel="omega_b (rad/s)")
-WOB = Panel(("Wob",), "Weight on bit (N)")
+START_UP = 2.0
+"""Seconds of the start-up left out of the torque panels' y range: the PID starts saturated at
+``umax`` = 20 N m (until t = 0.45 s) and its torque falls below 12 N m within 2 s, so the
+range is set by what follows, not by that spike."""
+
+SPEEDS = Panel(("omega_r", "omega_b"), "Velocity")
+TORQUES = Panel(("T_b", "u"), "Control u, bit torque", settle=START_UP)
+BIT_TORQUE = Panel(("T_b",), "Bit torque", settle=START_UP)
+PORTRAIT = Panel(("T_b",), "T_b", against="omega_b", xlabel="ω_b")
+WOB = Panel(("Wob",), "Weight on bit")
 
 
 @dataclass(frozen=True)
@@ -174,26 +180,26 @@ class Figure:
 
 
 def _with_inset(panel: Panel) -> Panel:
-    return Panel(panel.signals, panel.ylabel, inset=PORTRAIT)
+    return Panel(panel.signals, panel.ylabel, inset=PORTRAIT, settle=panel.settle)
 
 
 FIGURES: tuple[Figure, ...] = (
-    Figure("3.1", "3.1", (_with_inset(SPEEDS),), "omega_r, omega_b; T_b vs omega_b inset"),
-    Figure("3.2", "3.2", (SPEEDS,), "omega_r, omega_b"),
+    Figure("3.1", "3.1", (_with_inset(SPEEDS),), "ω_r, ω_b; T_b against ω_b inset"),
+    Figure("3.2", "3.2", (SPEEDS,), "ω_r, ω_b"),
     Figure("3.3", "3.2", (BIT_TORQUE,), "T_b against time, stick-slip case"),
-    Figure("3.4", "3.4", (SPEEDS,), "omega_r, omega_b"),
-    Figure("4.1", "4.1", (SPEEDS,), "omega_r, omega_b"),
+    Figure("3.4", "3.4", (SPEEDS,), "ω_r, ω_b"),
+    Figure("4.1", "4.1", (SPEEDS,), "ω_r, ω_b"),
     Figure("4.2", "4.1", (TORQUES,), "T_b, u"),
-    Figure("4.3", "4.3", (SPEEDS,), "omega_r, omega_b"),
+    Figure("4.3", "4.3", (SPEEDS,), "ω_r, ω_b"),
     Figure("4.4", "4.3", (TORQUES,), "T_b, u"),
-    Figure("5.1", "5.1", (SPEEDS,), "omega_r, omega_b with WOB feedback"),
-    Figure("5.2", "5.1", (_with_inset(TORQUES),), "T_b, u; T_b vs omega_b inset"),
-    Figure("5.3", "5.3", (SPEEDS,), "omega_r, omega_b with a shock sub"),
-    Figure("5.4", "5.3", (_with_inset(TORQUES),), "T_b, u; T_b vs omega_b inset"),
-    Figure("6", "6", (SPEEDS, TORQUES, WOB), "omega_r, omega_b; T_b, u; WOB"),
-    Figure("7.1", "7.1", (SPEEDS,), "omega_r, omega_b, weak shock sub"),
+    Figure("5.1", "5.1", (SPEEDS,), "ω_r, ω_b with WOB feedback"),
+    Figure("5.2", "5.1", (_with_inset(TORQUES),), "T_b, u; T_b against ω_b inset"),
+    Figure("5.3", "5.3", (SPEEDS,), "ω_r, ω_b with a shock sub"),
+    Figure("5.4", "5.3", (_with_inset(TORQUES),), "T_b, u; T_b against ω_b inset"),
+    Figure("6", "6", (SPEEDS, TORQUES, WOB), "ω_r, ω_b; T_b, u; WOB"),
+    Figure("7.1", "7.1", (SPEEDS,), "ω_r, ω_b, weak shock sub"),
     Figure("7.2", "7.1", (TORQUES,), "T_b, u"),
-    Figure("7.3", "7.3", (SPEEDS,), "omega_r, omega_b, stiff damped shock sub"),
+    Figure("7.3", "7.3", (SPEEDS,), "ω_r, ω_b, stiff damped shock sub"),
     Figure("7.4", "7.3", (TORQUES,), "T_b, u"),
 )
 """The paper's figures."""
@@ -347,12 +353,12 @@ def write_tables(runs: Mapping[str, CaseResult], out: str) -> tuple[str, str]:
             ]
         )
     csv_path = os.path.join(out, "cases.csv")
-    with open(csv_path, "w", newline="") as handle:
+    with open(csv_path, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         writer.writerow(header)
         writer.writerows(rows)
     md_path = os.path.join(out, "cases.md")
-    with open(md_path, "w") as handle:
+    with open(md_path, "w", encoding="utf-8") as handle:
         handle.write("# Navarro-López & Suárez (2004), reproduced by hybridrill\n\n")
         handle.write(
             "Every case from rest, 100 s; metrics over the second half of the run (50-100 s). "
@@ -394,7 +400,10 @@ def reproduce(
         model = models[run.case.model]
         path = os.path.join(out, f"fig{figure.name.replace('.', '_')}.png")
         title = f"Fig. {figure.name}: {run.case.setting} ({figure.caption})"
-        plot_panels(run.result, figure.panels, path, title=title, aliases=model.outputs)
+        units = signal_units(model)
+        plot_panels(
+            run.result, figure.panels, path, title=title, aliases=model.outputs, units=units
+        )
         progress(f"wrote {path}")
     md_path, csv_path = write_tables(runs, out)
     progress(f"wrote {md_path} and {csv_path}")

@@ -12,13 +12,26 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import sympy as sp
+
 from .automaton import HybridAutomaton
 from .errors import ModelError
 
-__all__ = ["PORT_KINDS", "Port", "Subsystem"]
+__all__ = ["PORT_KINDS", "KIND_UNITS", "Port", "Subsystem"]
 
 PORT_KINDS = ("torque", "angle", "speed", "force", "dimensionless")
 """The physical kinds a port may carry."""
+
+KIND_UNITS: Mapping[str, str] = {
+    "torque": "N m",
+    "angle": "rad",
+    "speed": "rad/s",
+    "force": "N",
+    "dimensionless": "1",
+}
+"""The unit of each port kind: the one place the library's units are written (rotation in
+radians, never revolutions; see docs/units.md). A state that a port gives out as it is (a
+``speed`` output ``omega``) has its port's unit."""
 
 
 @dataclass(frozen=True)
@@ -87,11 +100,15 @@ class Subsystem:
     type_name : str
         The component type (``"bit"``, ``"pid"``), for listings and model files.
     description : str, optional
+    units : mapping of str to str, optional
+        Units of states and parameters that no port says (``{"Omega": "rad/s"}``; a state
+        given out by a port has its port's unit, :data:`KIND_UNITS`).
 
     Raises
     ------
     ModelError
-        If the ports and the automaton's inputs and outputs differ.
+        If the ports and the automaton's inputs and outputs differ, or ``units`` names
+        something that is neither a state nor a parameter.
     """
 
     def __init__(
@@ -101,10 +118,19 @@ class Subsystem:
         *,
         type_name: str,
         description: str = "",
+        units: Mapping[str, str] | None = None,
     ):
         self.automaton = automaton
         self.type_name = type_name
         self.description = description
+        self.units: Mapping[str, str] = dict(units or {})
+        unknown = set(self.units) - {*automaton.states, *automaton.parameters}
+        if unknown:
+            raise ModelError(
+                f"subsystem {type_name!r}: units of {', '.join(sorted(unknown))}, which are "
+                "neither states nor parameters",
+                ("units",),
+            )
         self.inputs: Mapping[str, Port] = {p.name: p for p in ports if p.direction == "input"}
         self.outputs: Mapping[str, Port] = {p.name: p for p in ports if p.direction == "output"}
         for kind, declared, actual in (
@@ -120,6 +146,18 @@ class Subsystem:
                     f"{', '.join(extra) or '-'})",
                     ("ports",),
                 )
+
+    def state_units(self) -> dict[str, str]:
+        """The unit of every state and parameter that has one: from :attr:`units`, else from
+        the kind of a port that gives the state out as it is (``speed = omega``)."""
+        found: dict[str, str] = {}
+        a = self.automaton
+        for mode in (None, *a.modes.values()):
+            given = a.outputs if mode is None else mode.outputs
+            for output, expr in given.items():
+                if isinstance(expr, sp.Symbol) and expr.name in a.states:
+                    found.setdefault(expr.name, KIND_UNITS[self.outputs[output].kind])
+        return {**found, **self.units}
 
     def feedthrough(self) -> dict[str, set[str]]:
         """For each output, the inputs it depends on directly (in any mode)."""

@@ -21,7 +21,7 @@ LAYERS = (
     ("kernels", ("kernels",)),
     ("engine", ("engine", "guards")),
     ("run", ("simulate", "result", "trace", "signals")),
-    ("analysis", ("analysis", "stability", "model", "testing")),
+    ("analysis", ("analysis", "stability", "model", "testing", "units")),
     ("io", ("io", "sweep", "paper", "aarsnes2018", "plotting", "cli", "__main__", "")),
 )
 """The layers, bottom first: each a name and the module prefixes in it (the longest prefix

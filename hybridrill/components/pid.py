@@ -62,7 +62,10 @@ def pid(anti_windup: bool = False) -> Subsystem:
     )
     ports = [*inputs(angle="angle", speed="speed"), *outputs(torque="torque", raw="torque")]
     kind = "with anti-windup" if anti_windup else "without anti-windup"
-    return Subsystem(automaton, ports, type_name="pid", description=f"saturated PID, {kind}")
+    units = {"Omega": "rad/s", "umax": "N m", "y": "rad s"}
+    return Subsystem(
+        automaton, ports, type_name="pid", description=f"saturated PID, {kind}", units=units
+    )
 
 
 @functools.cache
@@ -93,5 +96,9 @@ def pi_speed() -> Subsystem:
     )
     ports = [*inputs(speed="speed"), *outputs(torque="torque")]
     return Subsystem(
-        automaton, ports, type_name="pi_speed", description="PI speed control, lagged set-point"
+        automaton,
+        ports,
+        type_name="pi_speed",
+        description="PI speed control, lagged set-point",
+        units={"w_cmd": "rad/s", "w_sp": "rad/s", "z": "rad", "T_sp": "s"},
     )

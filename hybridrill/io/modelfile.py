@@ -50,7 +50,7 @@ from ..options import SimulationOptions
 from ..reading import MAX_MODEL_BYTES, read_limited
 from .automaton_table import read_automaton, required_table
 from .components_table import read_graph
-from .schema import Table
+from .schema import Table, describe_value
 from .string_table import LAST_CELL, read_string
 
 __all__ = ["load_model", "loads_model"]
@@ -154,6 +154,7 @@ def _read_model(top: Table, overrides: Mapping[str, float]) -> Model:
     _check_settings(settings, step, top.file)
     outputs = _read_outputs(top.take_table("outputs"), automaton, graph, layout)
     analysis = _read_analysis(top, automaton, graph, outputs)
+    units = _read_units(top.take_table("units"), automaton, outputs)
     top.finish()
     return Model(
         name,
@@ -167,6 +168,7 @@ def _read_model(top: Table, overrides: Mapping[str, float]) -> Model:
         layout,
         structural,
         analysis,
+        units,
     )
 
 
@@ -204,6 +206,38 @@ def _read_outputs(table: Table | None, automaton, graph, layout) -> dict[str, st
             raise table.error(f"{target!r} is not {hint}; known: {', '.join(known)}", alias)
         aliases[alias] = target
     return aliases
+
+
+MAX_UNIT_LENGTH = 40
+"""The longest unit string a ``[units]`` entry may have."""
+
+
+def _read_units(table: Table | None, automaton, outputs: Mapping[str, str]) -> dict[str, str]:
+    """``[units]``: ``NAME = "unit"`` for ``t``, states, outputs, aliases and parameters."""
+    if table is None:
+        return {}
+    known = list(dict.fromkeys(("t", *automaton.states, *automaton.output_names, *outputs))) + list(
+        automaton.parameters
+    )
+    units = {}
+    for name, unit in table.take_items():
+        if name not in known:
+            listed = ", ".join(known) if len(known) <= 30 else ", ".join(known[:30]) + ", ..."
+            raise table.error(
+                f"unknown name {name!r}{did_you_mean(name, known)}; expected t, a state, an "
+                f"output, an alias or a parameter: {listed}",
+                name,
+            )
+        if not isinstance(unit, str) or not unit.strip() or len(unit) > MAX_UNIT_LENGTH:
+            raise table.error(
+                f'expected a unit, a string of 1 to {MAX_UNIT_LENGTH} characters ("rad/s", '
+                f'"degC"), got {describe_value(unit)}',
+                name,
+            )
+        if not unit.isprintable():
+            raise table.error(f"the unit {unit!r} has a character that cannot be printed", name)
+        units[name] = unit.strip()
+    return units
 
 
 def _read_analysis(top: Table, automaton, graph, outputs: Mapping[str, str]) -> Analysis:
