@@ -30,11 +30,13 @@ own included), without a traceback; the arguments are checked before any work st
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
 import signal
 import sys
+import warnings
 from collections.abc import Sequence
 from importlib import metadata
 from typing import cast
@@ -43,6 +45,7 @@ from . import interrupts
 from .analysis import (
     DIVERGENCE_RTOL,
     Recorder,
+    RunWarning,
     analyze_document,
     compare_documents,
     load_run_document,
@@ -379,19 +382,20 @@ def _run(args) -> int:
     code = EXIT_OK
     progress = _Progress(model.name, t_end)
     try:
-        result = model.simulate(
-            parameters=parameters,
-            t_end=args.t_end,
-            rtol=args.rtol,
-            atol=args.atol,
-            method=args.method,
-            backend=args.backend,
-            solver=args.solver,
-            dt=args.step,
-            dense=False if args.no_trajectory else None,
-            observe=recorder,
-            progress=progress,
-        )
+        with _notes_on_stderr():
+            result = model.simulate(
+                parameters=parameters,
+                t_end=args.t_end,
+                rtol=args.rtol,
+                atol=args.atol,
+                method=args.method,
+                backend=args.backend,
+                solver=args.solver,
+                dt=args.step,
+                dense=False if args.no_trajectory else None,
+                observe=recorder,
+                progress=progress,
+            )
     except Interrupted as stop:  # what was computed is still printed/written
         result, code = stop.result, interrupts.exit_code(stop)
     except SimulationStopped as stop:
@@ -416,6 +420,23 @@ def _run(args) -> int:
     elif result.status == Interrupted.status:
         _print(f"hybridrill: {result.message}", file=sys.stderr)
     return code
+
+
+@contextlib.contextmanager
+def _notes_on_stderr():
+    """Around a run: its notes (:func:`~hybridrill.analysis.run_notes`, a controller saturated
+    for the whole run, a set-point never reached) printed on standard error as
+    ``hybridrill: warning: ...`` lines, in place of Python's warnings."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RunWarning)
+        yield
+    for warning in caught:
+        if issubclass(warning.category, RunWarning):
+            _print(f"hybridrill: warning: {warning.message}", file=sys.stderr)
+        else:  # not ours: as Python would have shown it
+            warnings.showwarning(
+                warning.message, warning.category, warning.filename, warning.lineno
+            )
 
 
 class _Progress:
@@ -585,7 +606,10 @@ def _plot(args) -> int:
     model = _load(args)
     code = EXIT_OK
     try:
-        result = model.simulate(parameters=_parameters(model, args.assignments), t_end=args.t_end)
+        with _notes_on_stderr():
+            result = model.simulate(
+                parameters=_parameters(model, args.assignments), t_end=args.t_end
+            )
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
         _print(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, cast
@@ -120,6 +121,7 @@ class Model:
         t_end: float | None = None,
         observe=None,
         progress=None,
+        notes: bool = True,
         **settings: object,
     ) -> Result:
         """Simulate the model; see :func:`hybridrill.simulate`.
@@ -134,12 +136,17 @@ class Model:
             Called with every integration segment (see :func:`hybridrill.simulate`).
         progress : callable, optional
             ``progress(t, wall)`` as the run goes (see :func:`hybridrill.simulate`).
+        notes : bool
+            Whether to look at the finished run for signs that it does not do what the model
+            meant (:func:`hybridrill.analysis.run_notes`: a controller saturated for the whole
+            run, a set-point never reached): each is kept in :attr:`Result.notes` and issued
+            as a :class:`~hybridrill.analysis.RunWarning`.
         **settings
             Simulation settings overriding the file's (``rtol=1e-10``).
         """
         self._unstructural(parameters)
         with self._in_file():
-            return simulate(
+            result = simulate(
                 self.automaton,
                 self._t_end(t_end),
                 t_start=self.t_start,
@@ -148,6 +155,13 @@ class Model:
                 observe=observe,
                 progress=progress,
             )
+        if notes:
+            from .analysis.notes import RunWarning, run_notes
+
+            result.notes.extend(run_notes(self, result))
+            for note in result.notes:
+                warnings.warn(note, RunWarning, stacklevel=2)
+        return result
 
     def simulate_many(
         self,

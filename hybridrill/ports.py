@@ -103,12 +103,17 @@ class Subsystem:
     units : mapping of str to str, optional
         Units of states and parameters that no port says (``{"Omega": "rad/s"}``; a state
         given out by a port has its port's unit, :data:`KIND_UNITS`).
+    reference : (str, str), optional
+        For a controller: the parameter that is its set-point and the input that it drives
+        towards it (``("Omega", "speed")``), for the notes on a run
+        (:func:`hybridrill.analysis.run_notes`).
 
     Raises
     ------
     ModelError
-        If the ports and the automaton's inputs and outputs differ, or ``units`` names
-        something that is neither a state nor a parameter.
+        If the ports and the automaton's inputs and outputs differ, ``units`` names something
+        that is neither a state nor a parameter, or ``reference`` is not a parameter and an
+        input.
     """
 
     def __init__(
@@ -119,6 +124,7 @@ class Subsystem:
         type_name: str,
         description: str = "",
         units: Mapping[str, str] | None = None,
+        reference: tuple[str, str] | None = None,
     ):
         self.automaton = automaton
         self.type_name = type_name
@@ -130,6 +136,14 @@ class Subsystem:
                 f"subsystem {type_name!r}: units of {', '.join(sorted(unknown))}, which are "
                 "neither states nor parameters",
                 ("units",),
+            )
+        self.reference = reference
+        if reference is not None and (
+            reference[0] not in automaton.parameters or reference[1] not in automaton.inputs
+        ):
+            raise ModelError(
+                f"subsystem {type_name!r}: reference {reference!r} is not (a parameter, an input)",
+                ("reference",),
             )
         self.inputs: Mapping[str, Port] = {p.name: p for p in ports if p.direction == "input"}
         self.outputs: Mapping[str, Port] = {p.name: p for p in ports if p.direction == "output"}

@@ -319,6 +319,10 @@ class Result:
     counters : Counters
     timing : dict
         ``compile_s`` (kernels compiled during this run) and ``simulate_s`` (the rest).
+    notes : list of str
+        What the run suggests is not what the model meant (a controller saturated for the whole
+        run, a reference speed never reached; :func:`hybridrill.analysis.run_notes`), added by
+        :meth:`hybridrill.Model.simulate`.
     """
 
     automaton: Automaton
@@ -334,6 +338,7 @@ class Result:
     final_mode: Hashable
     counters: Counters = field(default_factory=Counters)
     timing: Mapping[str, float] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
 
     @property
     def states(self) -> tuple[str, ...]:

@@ -186,7 +186,9 @@ def run_point(
     try:
         model = _model(path, parameters)
         try:
-            result = model.simulate(parameters=dict(parameters), t_end=t_end, **(settings or {}))
+            result = model.simulate(
+                parameters=dict(parameters), t_end=t_end, notes=False, **(settings or {})
+            )
         except Interrupted:
             raise
         except SimulationStopped as stop:

@@ -9,6 +9,8 @@
   sticking, the break-off torque of the start-up, the fraction of the string stuck).
 * :mod:`~hybridrill.analysis.compare`: two runs side by side (a controller off against on).
 * :mod:`~hybridrill.analysis.document`: the same, for runs saved by ``hybridrill run --json``.
+* :mod:`~hybridrill.analysis.notes`: notes on a run that likely does not do what its model
+  meant (a controller saturated for the whole run, a set-point never reached).
 """
 
 from .compare import DIVERGENCE_RTOL, compare_runs, first_divergence, metric_differences
@@ -33,6 +35,7 @@ from .metrics import (
     return_map,
     stick_modes,
 )
+from .notes import RunWarning, run_notes
 from .phases import (
     Phase,
     component_phases,
@@ -42,6 +45,8 @@ from .phases import (
 )
 
 __all__ = [
+    "RunWarning",
+    "run_notes",
     "analyze_document",
     "compare_documents",
     "first_divergence",

@@ -64,7 +64,12 @@ def pid(anti_windup: bool = False) -> Subsystem:
     kind = "with anti-windup" if anti_windup else "without anti-windup"
     units = {"Omega": "rad/s", "umax": "N m", "y": "rad s"}
     return Subsystem(
-        automaton, ports, type_name="pid", description=f"saturated PID, {kind}", units=units
+        automaton,
+        ports,
+        type_name="pid",
+        description=f"saturated PID, {kind}",
+        units=units,
+        reference=("Omega", "speed"),
     )
 
 
@@ -101,4 +106,5 @@ def pi_speed() -> Subsystem:
         type_name="pi_speed",
         description="PI speed control, lagged set-point",
         units={"w_cmd": "rad/s", "w_sp": "rad/s", "z": "rad", "T_sp": "s"},
+        reference=("w_cmd", "speed"),
     )

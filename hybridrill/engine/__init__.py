@@ -15,7 +15,11 @@ import time
 
 from .jit import engine_cache_dir
 
-__all__ = ["ready", "first_compile"]
+__all__ = ["ready", "first_compile", "COMPILE_ESTIMATE"]
+
+COMPILE_ESTIMATE = "usually 1 to 2 minutes on 2 cores, longer under load"
+"""How long the first compile of the event loop in a new environment takes (measured: 51 s on
+2 idle cores, 289 s on 2 cores shared with other work), as the notice on stderr says."""
 
 _ENTRIES = {
     "compiled": ("loop.advance",),
@@ -47,7 +51,7 @@ def ready(kind: str):
     seconds = [0.0]
     needed = first_compile(kind)
     start = time.perf_counter()
-    with notice("the event loop for this environment", needed):
+    with notice("the event loop for this environment", needed, COMPILE_ESTIMATE):
         yield seconds
     _READY.add(kind)
     if needed:

@@ -72,13 +72,15 @@ def kernel_dir() -> pathlib.Path:
 
 
 @contextmanager
-def notice(what: str, needed: bool = True):
-    """Say on stderr that ``what`` is being compiled (once), and how long it took."""
+def notice(what: str, needed: bool = True, estimate: str = ""):
+    """Say on stderr that ``what`` is being compiled (once; ``estimate``: how long that
+    usually takes), and how long it took."""
     if not needed or os.environ.get("HYBRIDRILL_QUIET"):
         yield
         return
+    usually = f", {estimate}" if estimate else ""
     print(
-        f"hybridrill: compiling {what} (once; kept in {kernel_dir().parent}) ...",
+        f"hybridrill: compiling {what} (once{usually}; kept in {kernel_dir().parent}) ...",
         end="",
         file=sys.stderr,
         flush=True,
