@@ -385,11 +385,8 @@ def _kinds(model) -> dict[str, str]:
         for name, sub in graph.components.items():
             for port in sub.outputs.values():
                 kinds[f"{name}.{port.name}"] = port.kind
-            a = sub.automaton
-            for mode in (None, *a.modes.values()):
-                for output, expr in (a.outputs if mode is None else mode.outputs).items():
-                    if getattr(expr, "name", None) in a.states:
-                        kinds.setdefault(f"{name}.{expr.name}", sub.outputs[output].kind)
+            for state, port in sub.state_ports().items():
+                kinds[f"{name}.{state}"] = port.kind
     return kinds
 
 

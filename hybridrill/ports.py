@@ -161,16 +161,21 @@ class Subsystem:
                     ("ports",),
                 )
 
-    def state_units(self) -> dict[str, str]:
-        """The unit of every state and parameter that has one: from :attr:`units`, else from
-        the kind of a port that gives the state out as it is (``speed = omega``)."""
-        found: dict[str, str] = {}
+    def state_ports(self) -> dict[str, Port]:
+        """The states that an output port gives out as they are (``speed = omega``), with the
+        port."""
+        found: dict[str, Port] = {}
         a = self.automaton
-        for mode in (None, *a.modes.values()):
-            given = a.outputs if mode is None else mode.outputs
+        for given in (a.outputs, *(mode.outputs for mode in a.modes.values())):
             for output, expr in given.items():
                 if isinstance(expr, sp.Symbol) and expr.name in a.states:
-                    found.setdefault(expr.name, KIND_UNITS[self.outputs[output].kind])
+                    found.setdefault(expr.name, self.outputs[output])
+        return found
+
+    def state_units(self) -> dict[str, str]:
+        """The unit of every state and parameter that has one: from :attr:`units`, else from
+        the kind of the port that gives the state out (:meth:`state_ports`)."""
+        found = {state: KIND_UNITS[port.kind] for state, port in self.state_ports().items()}
         return {**found, **self.units}
 
     def feedthrough(self) -> dict[str, set[str]]:

@@ -135,11 +135,10 @@ def _never_reached(model, result: Result, component: str, port: str, target: flo
     driver = model.graph.driver(component, port)
     if driver is None or target == 0:
         return None
-    source, output = driver
-    automaton = model.graph.subsystem(source).automaton
-    given = automaton.outputs.get(output)
-    is_state = isinstance(given, sp.Symbol) and given.name in automaton.states
-    signal = f"{source}.{given.name}" if is_state else f"{source}.{output}"
+    source, output = driver  # a state given out as it is is read as such, not evaluated
+    states = model.graph.subsystem(source).state_ports().items()
+    name = next((state for state, port in states if port.name == output), output)
+    signal = f"{source}.{name}"
     _, values = stored_signals(result, [signal])
     sign = math.copysign(1.0, target)
     best = float(np.max(sign * values[signal])) if len(values[signal]) else -math.inf
