@@ -57,3 +57,11 @@ def test_the_command_line_prints_the_notes_as_warnings(capsys):
     assert err[0].startswith("hybridrill: warning: pid (pid) stayed saturated (mode high)")
     assert err[1].startswith("hybridrill: warning: table.omega never reached the set-point")
     assert "100 rpm = 10.47 rad/s" in err[1] and len(err) == 2
+
+
+def test_a_start_up_cut_short_is_not_a_fault():
+    model = load_model(EXAMPLES / "aarsnes2018.toml", parameters={"cells": 20})
+    short = model.simulate(t_end=2.0, notes=False)  # the top drive still speeding up
+    top = short.trajectory.y[short.states.index("top.omega")]
+    assert top.max() < 0.95 * 2 * 3.141592653589793  # below 60 rpm, but still rising
+    assert run_notes(model, short) == []

@@ -7,7 +7,8 @@ PI speed loop's ``w_cmd``):
 * a controller **saturated** (its ``high`` or ``low`` mode of the saturation family) for the
   whole run, or for its second half: it cannot follow its set-point;
 * a **reference never reached**: the signal that drives its measured input (the rotary
-  table's speed) stays below :data:`REACHED` of the set-point for the whole run.
+  table's speed) stays below :data:`REACHED` of the set-point for the whole run, and has
+  stopped approaching it (its second half gets no closer than its first, :data:`PROGRESS`).
 
 Both usually mean a set-point in other units than the model's: ``Omega = 100`` meant as rpm,
 where hybridrill's speeds are rad/s (docs/units.md). :func:`run_notes` gives the notes as text;
@@ -26,10 +27,14 @@ from ..result import Result
 from ..signals import stored_signals
 from .phases import component_phases
 
-__all__ = ["RunWarning", "REACHED", "SATURATED", "run_notes"]
+__all__ = ["RunWarning", "REACHED", "PROGRESS", "SATURATED", "run_notes"]
 
 REACHED = 0.95
 """The share of its set-point a controlled signal must reach once in a run."""
+
+PROGRESS = 1.01
+"""A signal whose best in the second half of a run exceeds its best in the first by more than
+this factor is still on its way to its set-point (a start-up ramp, a run cut short): no note."""
 
 SATURATED = ("high", "low")
 """The saturated modes of the saturation family (:func:`hybridrill.modes.saturation`)."""
@@ -105,7 +110,9 @@ def _set_point(model, result: Result, component: str, local: str) -> tuple[str, 
 
 
 def _hint(name: str, value: float, units) -> str:
-    if units.get(name) != "rad/s" or value == 0:
+    """The hint about rpm, for a set-point that is a model parameter in rad/s (not one computed
+    from another parameter: ``w_cmd = "rpm*pi/30"`` is converted already)."""
+    if "." in name or units.get(name) != "rad/s" or value == 0:
         return ""
     return (
         f"; is {name} = {value:g} meant in rpm? hybridrill's speeds are rad/s "
@@ -139,7 +146,12 @@ def _never_reached(model, result: Result, component: str, port: str, target: flo
     states = model.graph.subsystem(source).state_ports().items()
     name = next((state for state, port in states if port.name == output), output)
     signal = f"{source}.{name}"
-    _, values = stored_signals(result, [signal])
-    sign = math.copysign(1.0, target)
-    best = float(np.max(sign * values[signal])) if len(values[signal]) else -math.inf
-    return (signal, sign * best) if best < REACHED * abs(target) else None
+    times, values = stored_signals(result, [signal])
+    toward = math.copysign(1.0, target) * values[signal]  # in the set-point's direction
+    if not len(toward):
+        return None
+    best = float(np.max(toward))
+    first = toward[times <= result.t_start + 0.5 * (result.t_final - result.t_start)]
+    if best < REACHED * abs(target) and len(first) and best <= PROGRESS * max(first.max(), 0.0):
+        return signal, math.copysign(best, target)
+    return None  # reached, or still on its way (a start-up cut short): not a fault
