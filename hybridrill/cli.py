@@ -14,6 +14,7 @@
     hybridrill sweep MODEL.toml --grid NAME=A:B:N [--grid ...] [--set NAME=VALUE]... [--t-end T]
                      [--window T0:T1] [--jobs N] [--scheduler ADDRESS]
                      [--backend scipy|compiled] --out results.csv [--plot map.png]
+                     [--metric COLUMN] [--against OTHER.csv]
     hybridrill reproduce [navarro2004|aarsnes2018] [--out DIR]
     hybridrill --version
 
@@ -270,6 +271,19 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler")
     sweep.add_argument("--out", required=True, help="the results CSV (resumed if it exists)")
     sweep.add_argument("--plot", metavar="PNG", help="draw the stability map of the results")
+    sweep.add_argument(
+        "--metric",
+        metavar="COLUMN",
+        help="with --plot: the metric of the map's second panel (default stick_fraction, if "
+        "the results have it; 'none': no second panel), or the metric --against compares",
+    )
+    sweep.add_argument(
+        "--against",
+        metavar="CSV",
+        help="with --plot: draw the difference map of the results (--out) against another "
+        "sweep's over the same grid (a controller off against on): where the class changes, "
+        "and the change of --metric",
+    )
     sweep.set_defaults(handler=_sweep)
 
     reproduce = commands.add_parser(
@@ -628,6 +642,8 @@ def _sweep(args) -> int:
             file=sys.stderr,
         )
         args.jobs = processors
+    if (args.against or args.metric) and not args.plot:
+        raise ModelError("--against and --metric go with --plot")
     if args.plot:
         from .plotting import check_picture_path
 
@@ -670,15 +686,33 @@ def _sweep(args) -> int:
         return interrupts.exit_code(exc)
     _print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
     if args.plot:
-        from .plotting import stability_map
-
-        try:
-            with naming(args.plot):
-                stability_map(args.out, args.plot, model=model, parameters=sweep.fixed)
-        except ValueError as exc:
-            raise ModelError(f"--plot: {exc}") from None
-        _print(f"wrote {args.plot}")
+        _sweep_map(args, model, sweep.fixed)
     return EXIT_OK
+
+
+def _sweep_map(args, model, fixed) -> None:
+    """``sweep --plot``: the stability map (with ``--metric``'s panel), or with ``--against``
+    the difference map."""
+    from .plotting_map import difference_map, read_grid, stability_map
+
+    try:
+        with naming(args.plot):
+            if args.against:
+                with naming(args.against):
+                    labels = (os.path.basename(args.against), os.path.basename(args.out))
+                    counts = difference_map(args.against, args.out, args.plot,
+                                            metric=args.metric or "stick_fraction", labels=labels,
+                                            model=model, parameters=fixed)  # fmt: skip
+                _print(f"{counts['changed']} of {counts['points']} points changed class")
+            else:
+                metric = args.metric or "stick_fraction"
+                columns = next(iter(read_grid(args.out).rows.values()), {})
+                if metric == "none" or (args.metric is None and metric not in columns):
+                    metric = None
+                stability_map(args.out, args.plot, model=model, parameters=fixed, metric=metric)
+    except ValueError as exc:
+        raise ModelError(f"--plot: {exc}") from None
+    _print(f"wrote {args.plot}")
 
 
 def _reproduce(args) -> int:

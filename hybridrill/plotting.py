@@ -18,11 +18,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .analysis import component_phases  # noqa: E402
+from .plotting_map import CLASS_COLOURS, stability_map  # noqa: E402 - the sweep maps' module
 from .result import Result  # noqa: E402
 from .signals import signals, stored_signals  # noqa: E402
 
 if TYPE_CHECKING:
-    from matplotlib.artist import Artist
     from matplotlib.typing import ColorType
 
 __all__ = [
@@ -181,114 +181,6 @@ def plot_panels(
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-CLASS_COLOURS: Mapping[str, str] = {
-    "steady_slip": "#2ca02c",
-    "stick_slip": "#d62728",
-    "stuck": "#7f0000",
-    "irregular": "#ff7f0e",
-    "unfinished": "#7f7f7f",
-    "not_applicable": "#c6dbef",
-}
-"""Colours of the run classes in stability maps."""
-
-
-def stability_map(
-    results: str | os.PathLike,
-    path: str | os.PathLike,
-    *,
-    model=None,
-    parameters: Mapping[str, float] | None = None,
-    boundary: bool = True,
-    marks: Sequence[tuple[float, float, str]] = (),
-    title: str = "",
-) -> None:
-    """Draw the classification of a sweep over its two grid parameters, with the linear
-    (Hopf) boundary of steady slip over it.
-
-    Parameters
-    ----------
-    results : path-like
-        A results CSV of :class:`hybridrill.sweep.Sweep` with two grid parameters (the first
-        on the horizontal axis).
-    path : path-like
-        The PNG to write.
-    model : Model, optional
-        The swept model; with it, and axes ``Omega`` and a weight on bit, the boundary
-        ``Omega*(Wob)`` of :func:`hybridrill.stability.hopf_boundary` is drawn (steady slip is
-        linearly unstable to its left).
-    parameters : mapping, optional
-        The parameters the sweep fixed (``--set``), for the boundary.
-    marks : sequence of (x, y, label)
-        Points to mark (e.g. the paper's cases).
-
-    Raises
-    ------
-    ValueError
-        If the sweep is not over two parameters.
-    """
-    from .stability import hopf_boundary
-    from .sweep import read_rows
-
-    header, rows = read_rows(results, repair=False)
-    axes = header[: header.index("status")]
-    if len(axes) != 2:
-        raise ValueError(f"a stability map needs a sweep over two parameters, got {axes}")
-    xname, yname = axes
-    xs = np.array(sorted({float(r[xname]) for r in rows}))
-    ys = np.array(sorted({float(r[yname]) for r in rows}))
-    classes = list(CLASS_COLOURS)
-    grid = np.full((len(ys), len(xs)), np.nan)
-    for r in rows:
-        i, j = np.searchsorted(ys, float(r[yname])), np.searchsorted(xs, float(r[xname]))
-        grid[i, j] = classes.index(r["classification"]) if r["classification"] in classes else 4
-    cmap = matplotlib.colors.ListedColormap([CLASS_COLOURS[c] for c in classes])
-    fig, ax = plt.subplots(figsize=(8.5, 5.2))
-    dx = (xs[1] - xs[0]) / 2 if len(xs) > 1 else 0.5
-    dy = (ys[1] - ys[0]) / 2 if len(ys) > 1 else 0.5
-    ax.imshow(
-        grid,
-        origin="lower",
-        cmap=cmap,
-        vmin=-0.5,
-        vmax=len(classes) - 0.5,
-        aspect="auto",
-        extent=(xs[0] - dx, xs[-1] + dx, ys[0] - dy, ys[-1] + dy),
-        interpolation="nearest",
-    )
-    if boundary and model is not None and xname == "Omega":
-        wobs = np.linspace(ys[0], ys[-1], 60)
-        omegas = [
-            hopf_boundary(
-                model.automaton,
-                w,
-                (max(xs[0] / 4, 1e-3), xs[-1] * 2),
-                wob_parameter=yname,
-                parameters=parameters,
-            )
-            for w in wobs
-        ]
-        points = [(o, w) for o, w in zip(omegas, wobs) if o is not None]
-        if points:
-            ax.plot(*zip(*points), "k-", lw=2, label="Hopf boundary of steady slip (linear)")
-    for x, y, label in marks:
-        ax.plot(x, y, "wo", ms=7, mec="k")
-        ax.annotate(label, (x, y), textcoords="offset points", xytext=(6, 4), fontsize=8)
-    handles: list[Artist] = [
-        matplotlib.patches.Patch(color=CLASS_COLOURS[c], label=c) for c in classes
-    ]
-    if boundary and model is not None and xname == "Omega":
-        handles.append(matplotlib.lines.Line2D([], [], color="k", lw=2, label="Hopf boundary"))
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
-    ax.set_xlabel(xname)
-    ax.set_ylabel(yname)
-    ax.set_xlim(xs[0] - dx, xs[-1] + dx)
-    ax.set_ylim(ys[0] - dy, ys[-1] + dy)
-    ax.set_title(title or f"classification over {xname} x {yname} ({len(rows)} runs from rest)")
-    fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 

@@ -196,6 +196,13 @@ class Trajectory:
         """The end time of each segment."""
         return self.times[self._stops - 1]
 
+    @property
+    def segment_rows(self) -> np.ndarray:
+        """The index of each segment's first point and of its first interpolant (0 without
+        dense output), shape ``(len(self), 2)``."""
+        first = self._iv_start if self.interpolants is not None else np.zeros_like(self._starts)
+        return np.stack([self._starts, first], axis=1)
+
     def segment_end_state(self, k: int) -> np.ndarray:
         """The state at the end of segment ``k``."""
         return self.points[self._stops[k] - 1]

@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from .analysis import classify, model_metrics
+from .analysis import classify, measure_points, model_metrics, stick_modes
 from .analysis.field import STRING_METRICS
 from .errors import Interrupted, ModelError, SimulationStopped
 from .io.files import naming, replace_atomically
@@ -212,39 +212,68 @@ def run_points(
     its numba kernels loaded) once per process and the cost of sending work is paid once per
     batch.
 
-    On the compiled backend the runs of the batch are one call of
-    :meth:`hybridrill.Model.simulate_many` (the runs one after the other, each a call of the
-    compiled loop), and ``wall_s`` is a point's share of it plus its metrics; on scipy's, or if
-    a point of the batch is invalid, each point is :func:`run_point`.
+    On the compiled backend, for a model with stuck modes, the batch is run and measured in
+    compiled calls (:func:`hybridrill.analysis.measure_points`): only the metrics come back,
+    and ``wall_s`` is a point's share of the batch; a point whose run stops early is run again
+    on its own (:func:`run_point`) for its diagnosis. Otherwise, or if a point of the batch is
+    invalid, each point is :func:`run_point`.
     """
+    settings = dict(settings or {})
     try:
         model = _model(path)
-        batch = len(points) > 1 and model.options(**(settings or {})).backend == "compiled"
+        batch = _batched(model, points, settings)
     except Exception:  # noqa: BLE001 - recorded per point below
         batch = False
     if batch:
-        start = time.perf_counter()
         try:
-            results = model.simulate_many(
-                [dict(p) for p in points], t_end=t_end, **(settings or {})
-            )
-        except Interrupted:
+            metrics, runs = measure_points(model, [dict(p) for p in points], t_end, window,
+                                           **settings)  # fmt: skip
+        except (Interrupted, KeyboardInterrupt):
             raise
         except Exception:  # noqa: BLE001 - a bad point: each on its own, so only it fails
             batch = False
     if not batch:
         return [run_point(path, point, t_end, window, settings) for point in points]
-    share = (time.perf_counter() - start) / len(points)
+    share = runs.seconds / max(len(points), 1)
     rows = []
-    for result in results:
-        begin = time.perf_counter()
-        try:
-            row = _row(model, result, window)
-        except Exception as exc:  # noqa: BLE001 - as in run_point
-            row = _failed(exc)
-        row["wall_s"] = share + time.perf_counter() - begin
+    for k, (point, measured) in enumerate(zip(points, metrics)):
+        if measured is None:  # stopped early: its diagnosis and partial metrics, on its own
+            rows.append(run_point(path, point, t_end, window, settings))
+            continue
+        row: dict[str, object] = {"message": ""}
+        row.update(_flatten(measured))
+        row.update(
+            status="completed",
+            classification=measured["classification"],
+            t_final=float(runs.t_final[k]),
+            n_events=int(runs.n_events[k]),
+            wall_s=share,
+        )
         rows.append(row)
     return rows
+
+
+def _batched(model, points: Sequence[Mapping[str, float]], settings: Mapping[str, object]) -> bool:
+    """Whether the points can run as a compiled batch (:func:`run_points`)."""
+    options = model.options(**settings)
+    return (
+        len(points) >= 1
+        and options.backend == "compiled"
+        and options.solver == "events"
+        and not math.isfinite(options.max_wall_s)
+        and stick_modes(model) is not None
+        and not any(k in model.structural for p in points for k in p)
+    )
+
+
+def warm(path: str, settings: Mapping[str, object] | None = None) -> None:
+    """Load the model of ``path`` and everything its compiled batches run (the engine, its
+    kernels and evaluator) into this process: a sweep's processes then start warm (the pool's
+    are forked after it; each Dask worker runs it before its first batch)."""
+    model = _model(path)
+    if _batched(model, [{}], dict(settings or {})):
+        span = max(1e-3, 1e-6 * abs(model.t_start))
+        measure_points(model, [{}], model.t_start + span, None, **dict(settings or {}))
 
 
 def _row(model, result, window) -> dict:
@@ -693,9 +722,10 @@ class Sweep:
         if client is not None:
             yield from self._dask(todo, client)
         elif jobs <= 1:
-            for point in todo:
-                yield point, run_points(*self._batch([point]))[0]
+            for chunk in self.batches(todo, 1):
+                yield from zip(chunk, run_points(*self._batch(chunk)))
         else:
+            warm(self.model_path, self.settings)  # the workers are forked warm
             pool = ProcessPoolExecutor(
                 max_workers=jobs, initializer=_worker_started, initargs=(os.getpid(),)
             )
@@ -714,6 +744,7 @@ class Sweep:
         from distributed import as_completed as dask_completed
 
         workers = max(1, sum(client.nthreads().values()))
+        client.run(warm, self.model_path, dict(self.settings))  # every worker, at once
         futures = {
             client.submit(run_points, *self._batch(b), pure=False): b
             for b in self.batches(todo, workers)

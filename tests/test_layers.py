@@ -20,7 +20,7 @@ LAYERS = (
     ("automata", ("automaton", "ports", "options", "modes", "graph", "compose", "components")),
     ("kernels", ("kernels",)),
     ("engine", ("engine", "guards")),
-    ("run", ("simulate", "result", "trace", "signals")),
+    ("run", ("simulate", "batch", "result", "trace", "signals")),
     ("analysis", ("analysis", "stability", "model", "testing")),
     ("io", ("io", "sweep", "paper", "aarsnes2018", "plotting", "cli", "__main__", "")),
 )

@@ -4,7 +4,10 @@
   mode, dwell statistics, the transition-count matrix, stick onsets and their period; works on a
   run's :class:`~hybridrill.trace.ModeTrace` or on the segments of a ``--json`` document.
 * :mod:`~hybridrill.analysis.metrics`: drillstring stick-slip metrics over a time window, from
-  the bit's phases and the run's signals, and the classification of a run.
+  the bit's phases and the run's signals, and the classification of a run; many points run
+  and measured in compiled batches (``measure_points``).
+* :mod:`~hybridrill.analysis.meter`: what the metrics measure, and measuring a finished run
+  (the meter of :mod:`hybridrill.engine.measure`).
 * :mod:`~hybridrill.analysis.field`: a field string's metrics (surface torque, the bit's
   sticking, the break-off torque of the start-up, the fraction of the string stuck).
 * :mod:`~hybridrill.analysis.compare`: two runs side by side (a controller off against on).
@@ -29,6 +32,7 @@ from .metrics import (
     classify,
     default_window,
     drillstring_metrics,
+    measure_points,
     model_metrics,
     return_map,
     stick_modes,
@@ -52,6 +56,7 @@ __all__ = [
     "PERIODIC_CV",
     "STEADY_SEVERITY",
     "Recorder",
+    "measure_points",
     "return_map",
     "stick_modes",
     "Phase",

@@ -7,11 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..batch import Batch, Measured, measure_many
+from ..engine import measure as M
 from ..result import Result
-from ..signals import evaluate, signals
 from .field import string_metrics
-from .phases import component_phases, stick_onsets, trace_statistics
-from .window import clip_window, default_window
+from .meter import finish, measure_piece, measure_run, meter_spec, model_struct
+from .window import default_window
 
 __all__ = [
     "CLASSES",
@@ -21,6 +22,7 @@ __all__ = [
     "drillstring_metrics",
     "classify",
     "model_metrics",
+    "measure_points",
     "return_map",
     "stick_modes",
     "Recorder",
@@ -36,16 +38,6 @@ PERIODIC_CV = 0.05
 """Largest coefficient of variation of the stick-onset intervals of a ``stick_slip`` run."""
 
 
-def _extremes_and_mean(values: np.ndarray, times: np.ndarray) -> tuple[float, float, float]:
-    mean = float(np.trapezoid(values, times) / (times[-1] - times[0]))
-    return float(values.max()), float(values.min()), mean
-
-
-def _fluctuation(values: np.ndarray, times: np.ndarray) -> float | None:
-    high, low, mean = _extremes_and_mean(values, times)
-    return (high - low) / abs(mean) if mean != 0 else None
-
-
 def drillstring_metrics(
     result: Result,
     window: tuple[float, float] | None = None,
@@ -56,9 +48,12 @@ def drillstring_metrics(
     surface_speed: str | None = None,
     torques: Mapping[str, str] | None = None,
     aliases: Mapping[str, str] | None = None,
-    samples: int = 20001,
 ) -> dict:
     """Stick-slip metrics of a run over a time window, from the bit's phases and signals.
+
+    Measured from the run's own records (:mod:`hybridrill.engine.measure`): the stuck
+    phases from its transitions, the signals' extremes and time averages from its steps'
+    interpolants (exact extremes, not those of a grid; exact integrals of the states).
 
     Parameters
     ----------
@@ -80,9 +75,6 @@ def drillstring_metrics(
         ``{name: signal}`` of torques whose fluctuation to report (``torque_fluctuation_NAME``).
     aliases : mapping, optional
         The model's ``[outputs]``.
-    samples : int
-        Uniform samples of the window for extremes, means and fluctuations (the solver's steps
-        in the window are added to them).
 
     Returns
     -------
@@ -91,16 +83,13 @@ def drillstring_metrics(
         ``stick_fraction`` (fraction of the window stuck), ``n_stick_phases`` (stick
         onsets in the window), ``period`` (mean time between them; ``None`` if fewer than two)
         and ``period_cv`` (their coefficient of variation); ``bit_speed_max``,
-        ``bit_speed_min``, ``bit_speed_mean``, ``severity`` (``(max - min)/(2*mean)``);
+        ``bit_speed_min`` (the supremum and infimum of the speed over the window),
+        ``bit_speed_mean`` (its time average), ``severity`` (``(max - min)/(2*mean)``);
         ``speed_ratio`` (``bit_speed_max`` over the mean surface speed), and
         ``torque_fluctuation_NAME`` (``(max - min)/|mean|``) for each of ``torques``.
     """
-    t0, t1 = clip_window(result, window)
-    steps = result.t[(result.t >= t0) & (result.t <= t1)]
-    times = np.union1d(np.linspace(t0, t1, samples), steps)
     choice = _Choice(bit, tuple(stuck), speed, surface_speed, dict(torques or {}))
-    values = signals(result, choice.names, times, aliases)
-    return _metrics(result, (t0, t1), choice, times, values)
+    return _metrics(measure_run(result, choice.spec(result.automaton, aliases), window), choice)
 
 
 @dataclass(frozen=True)
@@ -115,45 +104,79 @@ class _Choice:
 
     @property
     def names(self) -> list[str]:
-        """The signals to sample."""
+        """The signals to measure."""
         speeds = [s for s in (self.speed, self.surface) if s]
         return list(dict.fromkeys([*speeds, *self.torques.values()]))
 
+    @property
+    def extremes(self) -> list[bool]:
+        """Whether each of :attr:`names` needs its extremes (the surface speed: its mean
+        only)."""
+        wanted = {self.speed, *self.torques.values()}
+        return [name in wanted for name in self.names]
 
-def _metrics(result, window, choice: _Choice, times, values) -> dict:
-    """The metrics from the stuck component's phases and the signals sampled over the window."""
-    t0, t1 = window
-    phases = component_phases(result.trace, choice.component, choice.stuck)
-    stats = trace_statistics(phases, (t0, t1))
-    onsets = stats["stick_onsets"]
+    def spec(self, automaton, aliases: Mapping[str, str] | None = None):
+        """The meter's :class:`~hybridrill.batch.MeterSpec` of this choice."""
+        return meter_spec(automaton, self.component, self.stuck, self.names, self.extremes, aliases)
+
+
+def _metrics(measured: Measured, choice: _Choice) -> dict:
+    """The metrics from what a meter measured (:func:`measure_run`, :func:`measure_points`):
+    the one place they are made."""
+    t0, t1 = measured.window
+    span = t1 - t0
+    raw = measured.values
+    n = int(raw[M.OUT_ONSETS])
+    signals = {}
+    for k, name in enumerate(choice.names):
+        top, bottom, integral = raw[M.OUT_SIGNALS + 3 * k : M.OUT_SIGNALS + 3 * k + 3].tolist()
+        signals[name] = (top, bottom, integral / span)
     high: float | None = None
     low: float | None = None
     mean: float | None = None
     severity = None
     if choice.speed is not None:
-        high, low, mean = _extremes_and_mean(values[choice.speed], times)
+        high, low, mean = signals[choice.speed]
         severity = (high - low) / (2 * mean) if mean != 0 else None
     metrics = {
         "window": [float(t0), float(t1)],
-        "stick_slip": bool(onsets),
-        "stick_fraction": stats["fraction_in_mode"].get("stick", 0.0),
-        "n_stick_phases": len(onsets),
-        "period": stats["period"]["mean"] if stats["period"] else None,
-        "period_cv": stats["period"]["cv"] if stats["period"] else None,
+        "stick_slip": n > 0,
+        "stick_fraction": float(raw[M.OUT_STUCK]) / span,
+        "n_stick_phases": n,
+        "period": float(raw[M.OUT_PERIOD]) if n >= 2 else None,
+        "period_cv": float(raw[M.OUT_CV]) if n >= 2 else None,
         "bit_speed_max": high,
         "bit_speed_min": low,
         "bit_speed_mean": mean,
         "severity": severity,
     }
     if choice.surface:
-        _, _, surface = _extremes_and_mean(values[choice.surface], times)
+        surface = signals[choice.surface][2]
         metrics["speed_ratio"] = high / surface if surface != 0 and high is not None else None
     for name, signal in choice.torques.items():
-        metrics[f"torque_fluctuation_{name}"] = _fluctuation(values[signal], times)
+        top, bottom, average = signals[signal]
+        metrics[f"torque_fluctuation_{name}"] = (
+            (top - bottom) / abs(average) if average != 0 else None
+        )
     return metrics
 
 
+def _return_map(measured: Measured) -> dict | None:
+    """The return map at stick onset from what a meter measured (see :func:`return_map`)."""
+    raw = measured.values
+    points = int(raw[M.OUT_POINTS])
+    if points < 2:
+        return None
+    change = float(raw[M.OUT_CHANGE])
+    return {"n_points": points, "last_change": change, "converged": change < 1e-3}
+
+
 def classify(result: Result, metrics: Mapping) -> str:
+    """The class of a run (see :func:`classification`)."""
+    return classification(result.status, metrics)
+
+
+def classification(status: str, metrics: Mapping) -> str:
     """The class of a run, one of :data:`CLASSES`:
 
     * ``unfinished``: the run stopped early (status ``zeno`` or ``failed``);
@@ -167,7 +190,7 @@ def classify(result: Result, metrics: Mapping) -> str:
     * ``irregular``: anything else (sticking at irregular intervals, or large oscillations
       without sticking).
     """
-    if result.status != "completed":
+    if status != "completed":
         return "unfinished"
     if not metrics:
         return "not_applicable"
@@ -261,26 +284,77 @@ def model_metrics(
         return {}
     try:
         if recorder is not None:
-            metrics = recorder.metrics(result)
+            measured = recorder.measured(result)
         elif result.trajectory.interpolants is None:  # no dense output kept
             return {}
         else:
-            metrics = drillstring_metrics(
-                result,
-                window,
-                bit=choice.component,
-                speed=choice.speed,
-                stuck=choice.stuck,
-                surface_speed=choice.surface,
-                torques=choice.torques,
-                aliases=model.outputs,
-            )
+            measured = measure_run(result, choice.spec(model.automaton, model.outputs), window)
     except ValueError:  # the window holds no part of the run
         return {}
-    metrics["classification"] = classify(result, metrics)
-    span = (metrics["window"][0], metrics["window"][1])
-    metrics["return_map"] = return_map(result, span, choice.component, choice.stuck)
+    return _complete(_metrics(measured, choice), result.status, measured)
+
+
+def _complete(metrics: dict, status: str, measured: Measured) -> dict:
+    """``metrics`` with the ``classification`` and the ``return_map``."""
+    metrics["classification"] = classification(status, metrics)
+    metrics["return_map"] = _return_map(measured)
     return metrics
+
+
+def measure_points(
+    model,
+    parameter_sets,
+    t_end: float | None = None,
+    window: tuple[float, float] | None = None,
+    **settings: object,
+) -> tuple[list[dict | None], Batch]:
+    """:func:`model_metrics` of many points of a model with stuck modes, run and measured in
+    compiled batches (:func:`hybridrill.batch.measure_many`): no trajectory or trace is made.
+
+    Parameters
+    ----------
+    model : Model
+        A model with stuck modes (:func:`stick_modes`), without a ``[string]``.
+    parameter_sets : sequence of mapping
+    t_end, window, **settings
+        As for :meth:`Model.simulate <hybridrill.model.Model.simulate>` and
+        :func:`model_metrics` (the compiled backend's event-driven solver).
+
+    Returns
+    -------
+    metrics : list of dict or None
+        Each point's metrics, the same as ``model_metrics(model, model.simulate(...),
+        window)``; ``None`` for a run that stopped early (simulate it for its diagnosis).
+    batch : Batch
+        The runs' ends, events, steps and time.
+
+    Raises
+    ------
+    ValueError
+        If the model has no stuck modes or has a ``[string]``.
+    ModelError
+        As :func:`hybridrill.batch.measure_many`.
+    """
+    choice = _choice(model)
+    if choice is None or getattr(model, "string", None) is not None:
+        raise ValueError("measure_points needs a model with stuck modes (a Karnopp bit)")
+    for point in parameter_sets:
+        model._unstructural(point)
+    with model._in_file():
+        batch = measure_many(
+            model.automaton,
+            model._t_end(t_end),
+            parameter_sets,
+            choice.spec(model.automaton, model.outputs),
+            window,
+            t_start=model.t_start,
+            options=model.options(**settings),
+        )
+    out: list[dict | None] = []
+    for measured, completed in zip(batch.measured, batch.completed.tolist()):
+        metrics = _complete(_metrics(measured, choice), "completed", measured)
+        out.append(metrics if completed else None)
+    return out, batch
 
 
 def _string_metrics(model, result: Result, window) -> dict:
@@ -294,14 +368,15 @@ def _string_metrics(model, result: Result, window) -> dict:
 
 
 class Recorder:
-    """Samples a run's signals as it goes, for the metrics of a run that keeps no trajectory.
+    """Measures a run's signals as it goes, for the metrics of a run that keeps no trajectory.
 
     Pass it as ``observe=`` to :meth:`Model.simulate <hybridrill.model.Model.simulate>` (with
-    ``dense=False``): it samples each segment's dense output before the simulator drops it, and
-    keeps only the samples. Then ``model_metrics(model, result, recorder=recorder)`` gives the
-    metrics of :func:`drillstring_metrics` from the same samples: for a run that completes, the
-    same numbers; for one that stops early, over the second half of what it ran, from the
-    samples it has there (the solver's steps and a uniform grid over the planned run).
+    ``dense=False``): the meter of :func:`model_metrics` reads each segment's steps and dense
+    output before the simulator drops them, and keeps only its numbers. Then
+    ``model_metrics(model, result, recorder=recorder)`` gives the metrics from them and from
+    the run's trace: the same numbers as the dense run's. The window is ``window``, else the
+    second half of the planned span (``t_start`` to ``t_end``), cut to the part of it the run
+    reached (a run that stops before the window has no metrics).
 
     Parameters
     ----------
@@ -310,81 +385,53 @@ class Recorder:
     parameters : mapping, optional
         The parameter values the run uses (those passed to ``simulate``).
     t_end : float, optional
-        The run's end time (default: the model's); the default window is the second half.
+        The run's end time (default: the model's).
     window : (float, float), optional
-    samples : int
-        As for :func:`drillstring_metrics`.
     """
 
-    def __init__(
-        self,
-        model,
-        parameters=None,
-        t_end: float | None = None,
-        window=None,
-        samples: int = 20001,
-    ):
+    def __init__(self, model, parameters=None, t_end: float | None = None, window=None):
         choice = _choice(model)
         if choice is None:
             raise ValueError("a Recorder needs a model with stuck modes (a Karnopp bit)")
+        from ..engine.layout import layout_of
+
         self.choice = choice
         self.model = model
-        self.parameters = {**model.automaton.parameters, **(parameters or {})}
+        self.spec = choice.spec(model.automaton, model.outputs)
+        self.layout = layout_of(model.automaton)
+        values = {**model.automaton.parameters, **(parameters or {})}
+        self.mo = model_struct(model.automaton, values)
         t_end = model.t_end if t_end is None else t_end
-        self.window = window
-        planned = window or (0.5 * (model.t_start + t_end), t_end)
-        # the samples of the planned window (those of drillstring_metrics), and as many over
-        # the whole run, for a run that stops early and is measured over its own second half
-        self.grid = np.union1d(
-            np.linspace(planned[0], planned[1], samples),
-            np.linspace(model.t_start, t_end, samples),
-        )
-        self._samples = samples
-        self.names = choice.names
-        self._times: list[np.ndarray] = []
-        self._values: list[dict[str, np.ndarray]] = []
-        self._last = None  # the last segment: its end time belongs to the next one
+        self.window = window or (0.5 * (model.t_start + t_end), t_end)
+        self.meter = None
+        self.arrays: dict[str, np.ndarray] = {}
 
     def __call__(self, piece) -> None:
-        if self._last is not None:
-            self._sample(self._last, closed=False)
-        self._last = piece
+        if self.meter is None:
+            self.meter, self.arrays = self._meter(piece.sol.trajectory.interpolants.coef.shape[1])
+        self.arrays["m"][:] = self.layout.mode_vector(piece.mode)  # its outputs' modes
+        measure_piece(self.mo, self.meter, piece)
 
-    def _sample(self, piece, closed: bool) -> None:
-        a, b = piece.t_start, piece.t_end
-        inside = (self.grid >= a) & ((self.grid <= b) if closed else (self.grid < b))
-        steps = piece.t[(piece.t >= a) & ((piece.t <= b) if closed else (piece.t < b))]
-        times = np.union1d(self.grid[inside], steps)
-        if times.size == 0:
-            return
-        states = np.asarray(piece.sol(times)).reshape(len(self.model.automaton.states), -1)
-        values = evaluate(
-            self.model.automaton,
-            self.parameters,
-            self.names,
-            times,
-            states,
-            [piece.mode] * len(times),
-            self.model.outputs,
-        )
-        self._times.append(times)
-        self._values.append(values)
+    def _meter(self, rows: int):
+        from ..batch import new_meter_of
 
-    def metrics(self, result: Result) -> dict:
-        """The metrics of the finished run ``result`` (that this recorder observed)."""
-        if self._last is not None:
-            self._sample(self._last, closed=True)
-            self._last = None
-        t0, t1 = clip_window(result, self.window)
-        times = np.concatenate(self._times) if self._times else np.empty(0)
-        # the samples drillstring_metrics would take: its grid over the window, and the steps
-        grid = np.linspace(t0, t1, self._samples)
-        keep = (times >= t0) & (times <= t1)
-        keep &= np.isin(times, grid) | np.isin(times, result.t)
-        if keep.sum() < 2:
-            raise ValueError("the run has no samples in the window")
-        values = {n: np.concatenate([v[n] for v in self._values])[keep] for n in self.names}
-        return _metrics(result, (t0, t1), self.choice, times[keep], values)
+        m0 = self.layout.mode_vector(self.model.automaton.initial_mode)
+        return new_meter_of(self.layout, self.spec, self.window, m0, self.model.t_start, rows)
+
+    def measured(self, result: Result) -> Measured:
+        """What the meter measured of the finished run ``result`` (that it observed): the
+        signals from the segments, the stuck phases from the run's trace."""
+        t0, t1 = self.window
+        t1 = min(t1, result.t_final)
+        if not t1 > max(t0, result.t_start):
+            raise ValueError("the run has no part of the window")
+        if self.meter is None:  # no segment
+            self.meter, self.arrays = self._meter(1)
+        rows = self.arrays["hc"].shape[1]
+        out = finish(self.mo, self.meter, result.t_final, self.spec, self.layout.n_x, rows)
+        phases = measure_run(result, self.spec, (t0, t1), phases_only=True)
+        out[: M.OUT_SIGNALS] = phases.values[: M.OUT_SIGNALS]
+        return Measured(phases.window, out)
 
 
 def return_map(
@@ -394,23 +441,10 @@ def return_map(
     stuck: Sequence[str] = ("stick",),
 ) -> dict | None:
     """The limit-cycle return map at stick onset: the state at each stick onset (entry into
-    one of the ``stuck`` modes of component ``bit``) in the window, and how much it still
-    changes from one onset to the next (relative to its size)."""
-    phases = component_phases(result.trace, bit, stuck)
-    onsets = [t for t in stick_onsets(phases) if window[0] <= t <= window[1]]
-    if len(onsets) < 2:
-        return None
-    trace = result.trace  # the visit an onset starts: the last one that starts then
-    first = np.searchsorted(trace.event_times, onsets, side="right").tolist()
-    points = np.array([trace[k].x_start for k in first])
-    # angles grow without bound; the return map compares the other states
-    keep = [i for i, name in enumerate(result.states) if not name.endswith("phi")]
-    points = points[:, keep]
-    changes = np.linalg.norm(np.diff(points, axis=0), axis=1) / max(
-        float(np.linalg.norm(points, axis=1).max()), 1e-300
-    )
-    return {
-        "n_points": int(len(points)),
-        "last_change": float(changes[-1]),
-        "converged": bool(changes[-1] < 1e-3),
-    }
+    one of the ``stuck`` modes of component ``bit``) in the window (the state after the events
+    at that instant), without the states whose name ends in ``phi`` (angles grow without
+    bound); ``n_points``, ``last_change`` (the distance between the last two points over the
+    largest norm of a point) and ``converged`` (``last_change < 1e-3``); ``None`` with fewer
+    than two onsets."""
+    spec = meter_spec(result.automaton, bit, stuck, [], [])
+    return _return_map(measure_run(result, spec, window, phases_only=True))
