@@ -37,6 +37,7 @@ def main() -> None:
         model=load_model(path),
         marks=PAPER_CASES,
         title="navarro2004: 660 runs from rest, 100 s, classified over 50-100 s",
+        metric="stick_fraction",
     )
     print(f"wrote {args.out}")
 

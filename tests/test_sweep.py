@@ -170,3 +170,28 @@ def test_batches_hold_every_pending_point_exactly_once(tmp_path):
         assert max(len(b) for b in batches) <= sweep.batch_size
         assert len(batches) >= min(len(todo), 7 * workers)  # work for every worker
     assert sweep.batches(todo[:3], 2) == [[p] for p in todo[:3]]
+
+
+def test_maps_with_a_metric_panel_and_a_difference_map(tmp_path, capsys):
+    from hybridrill.plotting_map import difference_map
+
+    grids = ["--grid", "Omega=10:20:3", "--grid", "Wob0=0.5:1:2", "--t-end", "60"]
+    off, on = tmp_path / "off.csv", tmp_path / "on.csv"
+    off_png, diff_png = tmp_path / "off.png", tmp_path / "diff.png"
+    sweep = ["sweep", NAVARRO, *grids]
+    assert main([*sweep, "--out", str(off), "--plot", str(off_png), "--metric", "severity"]) == 0
+    on_run = [*sweep, "--set", "Kw=0.1", "--out", str(on)]
+    assert main([*on_run, "--against", str(off), "--plot", str(diff_png)]) == 0
+    before = {(r["Omega"], r["Wob0"]): r["classification"] for r in rows(off)}
+    after = {(r["Omega"], r["Wob0"]): r["classification"] for r in rows(on)}
+    changed = sum(before[k] != after[k] for k in before)
+    assert f"{changed} of 6 points changed class" in capsys.readouterr().out
+    assert changed > 0  # the weight-on-bit feedback cures some of the stick-slip
+    for png in (off_png, diff_png):
+        assert png.read_bytes()[:4] == b"\x89PNG" and png.stat().st_size > 20_000
+    counts = difference_map(off, on, tmp_path / "again.png", metric="severity")
+    assert counts["changed"] == changed == sum(v for k, v in counts.items() if " -> " in k)
+    assert main([*sweep, "--out", str(off), "--plot", str(off_png), "--metric", "nope"]) == 2
+    assert "no column 'nope'" in capsys.readouterr().err
+    assert main([*sweep, "--out", str(off), "--metric", "severity"]) == 2  # without --plot
+    capsys.readouterr()
