@@ -22,6 +22,7 @@ run of this script:
     python benchmarks/bench_sweep.py --side 20 --write base.csv # a results file to compare
     python benchmarks/bench_sweep.py --side 20 --baseline base.csv
     python benchmarks/bench_sweep.py --side 20 --backend scipy  # the scipy backend's rows
+    python benchmarks/bench_sweep.py --side 100 --executors whole --previous /tmp/base
 
 The rows of 2-4 are on the compiled backend unless ``--backend scipy``.
 """
@@ -32,6 +33,7 @@ import argparse
 import os
 import pathlib
 import platform
+import resource
 import shutil
 import subprocess
 import sys
@@ -43,20 +45,34 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 MODEL = str(HERE.parent / "examples" / "navarro2004.toml")
 EXECUTORS = ("whole", "serial", "jobs2", "dask", "numba", "batch")
+CPU: dict[str, float] = {}
+"""The processor time (user and system, the process and its children) of each whole command,
+by results file: less sensitive than wall time to other work on the machine."""
 
 
 def grid_args(side: int) -> list[str]:
     return ["--grid", f"Omega=4:20:{side}", "--grid", f"Wob0=0.1:2:{side}", "--window", "50:100"]
 
 
-def whole_command(side: int, folder: str, backend: str) -> tuple[float, str]:
-    """``hybridrill sweep`` in a fresh process: seconds and the results file."""
-    out = os.path.join(folder, "whole.csv")
+def whole_command(
+    side: int, folder: str, backend: str, tree: str | None = None
+) -> tuple[float, str]:
+    """``hybridrill sweep`` in a fresh process (of the package in ``tree``, if given: another
+    version's checkout): seconds and the results file."""
+    out = os.path.join(folder, "previous.csv" if tree else "whole.csv")
     command = [sys.executable, "-m", "hybridrill", "sweep", MODEL, *grid_args(side)]
     command += ["--jobs", "2", "--backend", backend, "--out", out]
+    env = dict(os.environ)
+    if tree:
+        env["PYTHONPATH"] = os.path.abspath(tree)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    done = subprocess.run(command, capture_output=True, text=True, timeout=3600)
+    done = subprocess.run(  # not in the checkout: `-m` would import the package there
+        command, capture_output=True, text=True, timeout=3600, env=env, cwd=folder
+    )
     seconds = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU[out] = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
     if done.returncode != 0:
         raise SystemExit(f"the sweep command failed: {done.stderr[-2000:]}")
     return seconds, out
@@ -124,6 +140,12 @@ def main() -> None:
     parser.add_argument("--batch-points", type=int, default=400, help="points of row 4")
     parser.add_argument("--baseline", help="a results CSV of the same grid, another version")
     parser.add_argument("--write", help="keep the serial sweep's results file here")
+    parser.add_argument(
+        "--previous",
+        metavar="TREE",
+        help="a checkout of another version (git worktree add /tmp/base main): its whole "
+        "command timed too, right after this version's (its engine compiled first if needed)",
+    )
     args = parser.parse_args()
     n, backend = args.side, args.backend
     print(
@@ -141,6 +163,13 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as folder:
         if "whole" in args.executors:
             times["whole"], files["whole"] = whole_command(n, folder, backend)
+            if args.previous:
+                whole_command(2, folder, backend, args.previous)  # its engine compiled
+                os.remove(os.path.join(folder, "previous.csv"))
+                os.remove(os.path.join(folder, "previous.csv.sweep.json"))
+                times["previous"], files["previous"] = whole_command(
+                    n, folder, backend, args.previous
+                )
         if "serial" in args.executors:
             times["serial"], files["serial"] = in_process(n, folder, backend, "serial")
         if "jobs2" in args.executors:
@@ -151,16 +180,22 @@ def main() -> None:
             with LocalCluster(
                 n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
             ) as cluster:
+                address = cluster.scheduler_address
                 times["dask"], files["dask"] = in_process(
-                    n, folder, backend, "dask", scheduler=cluster.scheduler_address
-                )
+                    n, folder, backend, "dask", scheduler=address
+                )  # the workers start: hybridrill imported, the model and engine loaded
+                times["dask_warm"], files["dask_warm"] = in_process(
+                    n, folder, backend, "dask_warm", scheduler=address
+                )  # the same workers again: they kept the model and the engine
         if "numba" in args.executors:
             times["numba"] = numba_loop(n)
         labels = {
             "whole": "`hybridrill sweep --jobs 2`, whole command",
+            "previous": f"the same command, the version in {args.previous}",
             "serial": "in this process, serial",
             "jobs2": "in this process, jobs=2",
-            "dask": "Dask LocalCluster, 2 worker processes",
+            "dask": "Dask LocalCluster, 2 worker processes (new workers)",
+            "dask_warm": "the same Dask workers, a second sweep",
             "numba": "hand-written numba loop, serial (no metrics)",
         }
         print("\n| run | points | seconds | points/s |\n|---|---|---|---|")
@@ -169,15 +204,24 @@ def main() -> None:
                 print(f"| {label} | {points} | {times[key]:.2f} | {points / times[key]:.0f} |")
         if "numba" in times:
             rate = points / times["numba"]
-            for key in ("serial", "jobs2", "whole", "dask"):
+            for key in ("serial", "jobs2", "whole", "dask", "dask_warm"):
                 if key in times:
                     workers = 1 if key == "serial" else 2
                     share = points / times[key] / workers / rate
                     print(f"{key}: {share:.2f} of the numba loop's points/s per process "
                           f"({workers} process{'es' if workers > 1 else ''})")  # fmt: skip
-        for key in ("jobs2", "dask", "whole"):
+        for key in ("jobs2", "dask", "dask_warm", "whole"):
             if key in times and "serial" in times:
                 print(f"{key}: {times['serial'] / times[key]:.2f}x the serial throughput")
+        for key in ("whole", "previous"):
+            if key in files and files[key] in CPU:
+                print(f"{key}: {CPU[files[key]]:.2f} s of processor time (the command and its "
+                      "worker processes)")  # fmt: skip
+        if "previous" in times:
+            cpu = CPU[files["previous"]] / CPU[files["whole"]]
+            print(f"whole command: {times['previous'] / times['whole']:.2f}x faster than the "
+                  f"version in {args.previous} (wall time), {cpu:.2f}x less processor "
+                  "time")  # fmt: skip
         if len(files) > 1:
             first, *others = files
             same = {k: classes(files[k]) == classes(files[first]) for k in others}

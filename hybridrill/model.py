@@ -152,7 +152,9 @@ class Model:
         **settings: object,
     ) -> list[Result]:
         """Simulate the model for many parameter points, one after the other, the model
-        prepared once; see :func:`hybridrill.simulate_many`.
+        prepared once; see :func:`hybridrill.simulate_many`. To measure many points without
+        making their trajectories, :func:`hybridrill.analysis.measure_points` runs them in
+        compiled batches.
 
         Parameters
         ----------

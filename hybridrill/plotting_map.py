@@ -267,7 +267,8 @@ def difference_map(
 ) -> dict[str, int]:
     """Draw two sweeps over the same grid compared: where the classification changes from
     ``before`` to ``after``, and ``after - before`` of ``metric`` (a diverging scale centred on
-    zero, blue where it falls), each panel with the Hopf boundary of ``before``'s model.
+    zero, blue where it falls), each panel with the Hopf boundary of ``model`` at
+    ``parameters``.
 
     Parameters
     ----------
@@ -281,7 +282,7 @@ def difference_map(
     labels : (str, str)
         What the two sweeps are (``("off", "on")``), for the titles.
     model, parameters : optional
-        As for :func:`stability_map` (the boundary of the first sweep).
+        As for :func:`stability_map` (the command line passes this sweep's ``--set``).
 
     Returns
     -------

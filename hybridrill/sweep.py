@@ -269,11 +269,15 @@ def _batched(model, points: Sequence[Mapping[str, float]], settings: Mapping[str
 def warm(path: str, settings: Mapping[str, object] | None = None) -> None:
     """Load the model of ``path`` and everything its compiled batches run (the engine, its
     kernels and evaluator) into this process: a sweep's processes then start warm (the pool's
-    are forked after it; each Dask worker runs it before its first batch)."""
-    model = _model(path)
-    if _batched(model, [{}], dict(settings or {})):
-        span = max(1e-3, 1e-6 * abs(model.t_start))
-        measure_points(model, [{}], model.t_start + span, None, **dict(settings or {}))
+    are forked after it; each Dask worker runs it before its first batch). It never raises:
+    what cannot be loaded now fails, and is recorded, in the points."""
+    try:
+        model = _model(path)
+        if _batched(model, [{}], dict(settings or {})):
+            span = max(1e-3, 1e-6 * abs(model.t_start))
+            measure_points(model, [{}], model.t_start + span, None, **dict(settings or {}))
+    except Exception:  # noqa: BLE001 - a point's own run says what is wrong
+        pass
 
 
 def _row(model, result, window) -> dict:
