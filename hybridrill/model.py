@@ -11,6 +11,7 @@ from .automaton import Automaton, HybridAutomaton
 from .components.field import StringLayout
 from .errors import ExpressionError, ModelError
 from .graph import PortGraph
+from .options import options_of
 from .result import Result
 from .simulate import SimulationOptions, simulate, simulate_many
 
@@ -106,7 +107,7 @@ class Model:
             **self.settings,
             **{k: v for k, v in overrides.items() if v is not None},
         }
-        return SimulationOptions(**values)
+        return options_of(values)
 
     def simulate(
         self,

@@ -6,6 +6,7 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 from .errors import ModelError
 
@@ -13,6 +14,7 @@ __all__ = [
     "BACKENDS",
     "COMPILED_METHODS",
     "MAX_STEPS",
+    "options_of",
     "METHODS",
     "SimulationOptions",
     "check_span",
@@ -166,25 +168,46 @@ class SimulationOptions:
         return tuple(f.name for f in fields(cls) if f.init)
 
 
+_MADE: dict[tuple, SimulationOptions] = {}
+
+
+def options_of(values: Mapping[str, Any]) -> SimulationOptions:
+    """``SimulationOptions(**values)``: the same (frozen) object for the same values and
+    ``HYBRIDRILL_BACKEND``, so that a short run does not pay for the checks again."""
+    try:
+        key = (
+            os.environ.get("HYBRIDRILL_BACKEND", ""),
+            *((k, type(v), v) for k, v in sorted(values.items())),
+        )
+        made = _MADE.get(key)
+    except TypeError:  # a value that cannot be a key: checked (and refused) anew
+        return SimulationOptions(**values)
+    if made is None:
+        made = SimulationOptions(**values)
+        if len(_MADE) < 256:
+            _MADE[key] = made
+    return made
+
+
 def with_settings(
     options: SimulationOptions | None, settings: Mapping[str, object]
 ) -> SimulationOptions:
     """``options`` (default: the defaults) with individual ``settings`` changed."""
     if options is None:
         options = SimulationOptions()
+    if not settings:
+        return options
     unknown = sorted(set(settings) - set(SimulationOptions.names()))
     if unknown:
         raise ModelError(
             f"unknown setting(s) {', '.join(unknown)}; "
             f"expected: {', '.join(SimulationOptions.names())}"
         )
-    if settings:
-        values = {f: getattr(options, f) for f in SimulationOptions.names()}
-        if not options._chosen:
-            values["backend"] = ""
-        values.update(settings)
-        options = SimulationOptions(**values)
-    return options
+    values = {f: getattr(options, f) for f in SimulationOptions.names()}
+    if not options._chosen:
+        values["backend"] = ""
+    values.update(settings)
+    return SimulationOptions(**values)
 
 
 def check_span(options: SimulationOptions, t_start: float, t_end: float) -> None:

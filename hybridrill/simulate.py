@@ -47,6 +47,7 @@ from .errors import (
     ZenoError,
 )
 from .interrupts import checking, clear, requested
+from .kernels.cache import compile_seconds
 from .options import COMPILED_METHODS, METHODS, SimulationOptions, check_span, with_settings
 from .result import Counters, Interpolants, Piece, Result, Trajectory
 from .trace import ModeTrace, StateHistory, mode_text
@@ -317,14 +318,13 @@ class _Recorder:
         iv = None
         if n_iv:
             iv = tuple(take(A[name][:n_iv]) for name in ("iv_k", "iv_s", "iv_y", "iv_c"))
-        cuts = A["sg"][:n_sg].tolist()
         if self.observe is None:  # the chunk at once; the segments start where the loop says
-            for a, c in cuts:
-                self.close()
-                self.starts.append(self.n_points + a)
-                self.first.append(self.n_intervals + c)
+            cuts = A["sg"][:n_sg]  # (nothing is open: close() has nothing to hand over)
+            self.starts += (cuts[:, 0] + self.n_points).tolist()
+            self.first += (cuts[:, 1] + self.n_intervals).tolist()
             self.add(times, points, iv)
             return
+        cuts = A["sg"][:n_sg].tolist()
         bounds = [(0, 0), *((a, c) for a, c in cuts), (n_pt, n_iv)]
         for k in range(len(bounds) - 1):  # segment by segment, for observe
             if k:
@@ -616,8 +616,6 @@ class _Run:
 
 
 def _compile_clock() -> float:
-    from .kernels.cache import compile_seconds
-
     return compile_seconds()
 
 

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from .fields import field, fields
+from .fields import borrow, field, fields, model_of
 from .jit import hot, jit
 from .rules import _prepare, after_segment, detect, entry, invariants, setup_segment, sliding_of
 from .state import (
@@ -200,7 +200,7 @@ def _step(run, ctx, tab, method):
 def _integrate(run, sliding, tab, method, order, start):
     """Start the segment (``start``) or take its next step, with the run's sliding system
     ``sliding`` (``None``: none, and the flow is compiled without one)."""
-    ctx = (run.model, field(run, "s"), field(run, "m"), sliding, field(run, "bad"))
+    ctx = (model_of(run), field(run, "s"), field(run, "m"), sliding, field(run, "bad"))
     if start:
         _start(run, ctx, order)
     else:
@@ -218,6 +218,12 @@ def advance(run):
         ``FINISHED``, ``STOPPED`` (the reason in ``run.I[I_STOP]``), ``PAUSED`` (call again
         after emptying the records) or ``NEED_SEGMENT``.
     """
+    return _advance(borrow(run))  # borrowed: no references counted (engine.fields)
+
+
+@jit
+def _advance(run):
+    """:func:`advance` on the borrowed run."""
     F, I, x, sf, si = fields(run, "F I x sf si")
     native = si[SI_NATIVE] != 0
     method = si[SI_METHOD] if native else METHOD_RK45
@@ -289,6 +295,12 @@ def step_events(run, t_old, t_new, y_new, kind, rows, t_ref, h, y_old, coef):
         there in ``run.x``; 2: the end of the run was reached. After 1 or 2 the segment is
         over: call :func:`advance`.
     """
+    return _step_events(borrow(run), t_old, t_new, y_new, kind, rows, t_ref, h, y_old, coef)
+
+
+@jit
+def _step_events(run, t_old, t_new, y_new, kind, rows, t_ref, h, y_old, coef):
+    """:func:`step_events` on the borrowed run."""
     F, I, x = fields(run, "F I x")
     interpolant = (kind, rows, t_old, t_ref, h, y_old, coef)
     if I[I_NSL]:
@@ -328,4 +340,5 @@ def flow_at(run, t, y):
 
 @hot
 def _flow(run, sliding, t, y, dx):
-    evaluate((run.model, field(run, "s"), field(run, "m"), sliding, field(run, "bad")), t, y, dx)
+    ctx = (model_of(run), field(run, "s"), field(run, "m"), sliding, field(run, "bad"))
+    evaluate(ctx, t, y, dx)

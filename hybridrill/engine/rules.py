@@ -47,7 +47,7 @@ from ..guards.events import (
 from ..guards.verify import extremum, suspect
 from ..kernels import abi
 from .dense import dense_at
-from .fields import field, fields
+from .fields import field, fields, model_of
 from .jit import hot, jit
 from .layout import (
     E_DIRECTION,
@@ -140,8 +140,7 @@ __all__ = [
     "entry",
     "take",
     "setup_segment",
-    "values",
-    "rates_at",
+    "events_at",
     "detect",
     "after_segment",
     "invariants",
@@ -199,7 +198,7 @@ def choose(run):
     onto from both sides is sliding (branch 0 for now). The inputs an instance's surfaces see
     are the outputs of the others with the branches chosen so far; if the inputs that result
     differ, the choice is made again (at most 8 times)."""
-    mo = run.model
+    mo = model_of(run)
     inst, dmode = fields(mo, "inst dmode")
     x, m, s, forced = fields(run, "x m s forced")
     sliding, owners = fields(run, "sliding owners")
@@ -278,7 +277,7 @@ def slidable(run):
     instances' flows and outputs affine in those branches, no two of them multiplied, the
     equivalent branches solvable); if so, they are set to their equivalent values. Returns -1
     if it is, else the index (in ``sliding``) of the first surface at fault."""
-    mo = run.model
+    mo = model_of(run)
     inst, dsurf = fields(mo, "inst dsurf")
     n = field(run, "I")[I_NSL]
     if n == 0:
@@ -314,7 +313,7 @@ def probe(run):
     """The outputs, raw event functions, their tolerances' scales and the edges' conditions
     of every instance at the current instant, with the branches chosen (and the equivalent
     branches of a sliding motion)."""
-    mo = run.model
+    mo = model_of(run)
     t, x, s, m = field(run, "F")[F_T], field(run, "x"), field(run, "s"), field(run, "m")
     n = field(run, "I")[I_NSL]
     if n:
@@ -357,7 +356,7 @@ def partners(run, i, j, out):
     priority first) with that label whose condition holds and whose guard is on its firing
     side or surface. Returns their number, or -1 if one of those instances has no such edge
     (the edge is blocked)."""
-    mo = run.model
+    mo = model_of(run)
     inst, dedge, lmap, dmode = fields(mo, "inst dedge lmap dmode")
     m = field(run, "m")
     d = inst[i, I_DEF]
@@ -401,7 +400,7 @@ def take(run, group, n):
     """Take the edges ``group[:n]`` (rows ``(instance, edge)``: an edge and its partners) at
     the current instant: every reset evaluated at the state before any of them, each recorded
     as a transition of one event. Returns the reason to stop (a reset not finite), or 0."""
-    mo = run.model
+    mo = model_of(run)
     inst, dedge = fields(mo, "inst dedge")
     F, I, x, m, s = fields(run, "F I x m s")
     t = F[F_T]
@@ -451,7 +450,7 @@ def _winner(run, candidates, n_candidates, group):
     """The winning edge among ``candidates[:n]`` (rows ``(instance, edge)``) that is not
     blocked by its synchronisation label, with its partners in ``group``: their number (0 if
     every candidate is blocked)."""
-    mo = run.model
+    mo = model_of(run)
     m = field(run, "m")
     tried = np.zeros(n_candidates, dtype=np.bool_)
     for _ in range(n_candidates):
@@ -478,7 +477,7 @@ def invariants(run, when, exempt=-1):
     """Check every instance's invariant at the current instant (the inputs in the workspace),
     but instance ``exempt``'s: ``when`` is the reason to stop if one fails (entered, left,
     ended in). Returns it, or 0."""
-    mo = run.model
+    mo = model_of(run)
     if not field(run, "si")[SI_INVARIANTS]:
         return 0
     inst, dmode = fields(mo, "inst dmode")
@@ -503,7 +502,7 @@ def leaving(run, candidates):
     when the first vanishes, the state then extrapolated to second order too). An instance
     that left its mode so at this instant is not tested again (on the boundary of two modes at
     the rounding level, each mode's rule would send it back to the other)."""
-    mo = run.model
+    mo = model_of(run)
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     F, x, s, m, skip = fields(run, "F x s m skip")
     t = F[F_T]
@@ -562,7 +561,7 @@ def entry(run):
     docstring). Returns the reason to stop, or 0 once the cascade has settled and the
     invariants hold; the branches, the sliding surfaces and the workspace (:func:`probe`) are
     then those of the next segment."""
-    mo = run.model
+    mo = model_of(run)
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     F, I, m = fields(run, "F I m")
     skip, forced, pending = fields(run, "skip forced pending")
@@ -638,7 +637,7 @@ def setup_segment(run):
     """The event table of the segment that starts at the current instant (after
     :func:`entry`), and the events' values and rates there. Returns the reason to stop, or
     0."""
-    mo = run.model
+    mo = model_of(run)
     inst, dmode, dedge, dsurf = fields(mo, "inst dmode dedge dsurf")
     F, I, x, s, m = fields(run, "F I x s m")
     ev, jumps = fields(run, "ev jumps")
@@ -719,11 +718,9 @@ def setup_segment(run):
     I[I_LOCATED] = -1
     I[I_FINISHED] = 0
     if n_sliding:
-        values(run, t, x, field(run, "g0"), sliding_of(run))
-        rates_at(run, t, x, field(run, "r0"), sliding_of(run))
+        events_at(run, t, x, field(run, "g0"), field(run, "r0"), sliding_of(run))
     else:
-        values(run, t, x, field(run, "g0"), None)
-        rates_at(run, t, x, field(run, "r0"), None)
+        events_at(run, t, x, field(run, "g0"), field(run, "r0"), None)
     F[F_TPREV] = t
     field(run, "xp")[:] = x
     return 0
@@ -749,7 +746,7 @@ def sliding_of(run):
 @jit
 def _prepare(run, t, y, sliding):
     """The outputs (and equivalent branches) at ``(t, y)`` for the segment's functions."""
-    mo = run.model
+    mo = model_of(run)
     equivalent(sliding, mo, t, y, field(run, "s"), field(run, "m"))
     outputs(mo, t, y, field(run, "s"), field(run, "m"))
 
@@ -769,27 +766,9 @@ def _value(ev, s, raw_values, inst, t0, q, t):
 
 
 @jit
-def values(run, t, y, out, sliding):
-    """Every event of the segment at ``(t, y)`` into ``out``."""
-    mo = run.model
-    _prepare(run, t, y, sliding)
-    s, m, ev, raw_values, inst, t0 = (
-        field(run, "s"),
-        field(run, "m"),
-        field(run, "ev"),
-        field(mo, "raw"),
-        field(mo, "inst"),
-        field(run, "F")[F_T0],
-    )
-    raw(mo, abi.EVENTS, -1, t, y, s, m, raw_values)
-    for q in range(field(run, "I")[I_NE]):
-        out[q] = _value(ev, s, raw_values, inst, t0, q, t)
-
-
-@jit
 def value_one(run, q, t, y, sliding):
     """Event ``q`` of the segment at ``(t, y)``."""
-    mo = run.model
+    mo = model_of(run)
     _prepare(run, t, y, sliding)
     ev, s = fields(run, "ev s")
     if ev[q, EV_KIND] != K_SLIDE:
@@ -798,19 +777,24 @@ def value_one(run, q, t, y, sliding):
 
 
 @jit
-def rates_at(run, t, y, out, sliding):
-    """The time derivative of every event of the segment at ``(t, y)`` into ``out`` (NaN for
-    bands and the ends of sliding motions, which have none)."""
-    mo = run.model
+def events_at(run, t, y, g, r, sliding):
+    """Every event of the segment at ``(t, y)``: its value into ``g``, its time derivative
+    into ``r`` (NaN for bands and the ends of sliding motions, which have none). Two passes of
+    the evaluator: the rates (which evaluate the outputs and gather the inputs first), then the
+    raw event functions on those inputs."""
+    mo = model_of(run)
     ev, s, m = fields(run, "ev s m")
     equivalent(sliding, mo, t, y, s, m)
     all_rates(mo, t, y, s, m)
-    rate, inst = fields(mo, "rate inst")
+    raw_values, rate, inst = fields(mo, "raw rate inst")
+    raw(mo, abi.EVENTS, -1, t, y, s, m, raw_values)
+    t0 = field(run, "F")[F_T0]
     for q in range(field(run, "I")[I_NE]):
+        g[q] = _value(ev, s, raw_values, inst, t0, q, t)
         if ev[q, EV_KIND] == K_SLIDE or ev[q, EV_BAND] > 0.0:
-            out[q] = math.nan
+            r[q] = math.nan
         else:
-            out[q] = rate[inst[int(ev[q, EV_INST]), I_RO] + int(ev[q, EV_RAW])]
+            r[q] = rate[inst[int(ev[q, EV_INST]), I_RO] + int(ev[q, EV_RAW])]
 
 
 @jit
@@ -943,8 +927,7 @@ def detect(run, t_old, t_new, y_new, step, sliding):
     ev = field(run, "ev")
     ne = field(run, "I")[I_NE]
     g0, g1, r1 = fields(run, "g0 g1 r1")
-    values(run, t_new, y_new, g1, sliding)
-    rates_at(run, t_new, y_new, r1, sliding)
+    events_at(run, t_new, y_new, g1, r1, sliding)
     found = math.inf
     which = -1
     for q in range(ne):  # sign changes in the event's direction
@@ -965,8 +948,7 @@ def detect(run, t_old, t_new, y_new, step, sliding):
             break
         end, at_event = found, True
         dense_at(step[0], step[1], step[2], step[3], step[4], step[5], step[6], found, y)
-        values(run, found, y, g1, sliding)
-        rates_at(run, found, y, r1, sliding)
+        events_at(run, found, y, g1, r1, sliding)
     field(run, "I")[I_LOCATED] = which
     return found
 
@@ -976,7 +958,7 @@ def _left_through(run, q, cond):
     """Whether the band ``q`` of an edge's guard (a guard that stayed on its surface) was left
     on the guard's firing side with the state out of its instance's invariant: the state left
     its mode through that surface, and the edge fires."""
-    mo = run.model
+    mo = model_of(run)
     ev = field(run, "ev")
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     t, x, s, m = field(run, "F")[F_T], field(run, "x"), field(run, "s"), field(run, "m")
@@ -998,7 +980,7 @@ def after_segment(run):
     step point), the invariants, then the winning edge with its partners (the other edges that
     happened stay pending for the next entry), or a restart in the same mode. Returns the
     reason to stop, or 0."""
-    mo = run.model
+    mo = model_of(run)
     inst = field(mo, "inst")
     F, I, x, s, m = fields(run, "F I x s m")
     ev, before, now = fields(run, "ev g0 g1")

@@ -253,7 +253,7 @@ def run(layout, model_: Model, options, rows: int, sf, si) -> tuple[Run, dict[st
     n_events = n_r + 2 * n_s
     per_point = 8 * (2 + n_x * (2 + rows))
     points = int(max(64, min(POINTS, RECORD_BYTES // per_point)))
-    transitions = max(256, 2 * (options.max_cascade + 2) * group_size(layout))
+    transitions = max(256, 2 * (options.max_cascade + 2) * int(si[SI_GROUP]))
     if options.solver == "stepping":  # many instances switch at a step's end
         transitions = max(transitions, 8192)
     local = max(int(layout.inst[:, 2].max(initial=0)), 1)

@@ -14,6 +14,7 @@ This is the integrator of the compiled backend; the scipy backend drives scipy's
 through the same contract (:mod:`hybridrill.engine.loop`).
 """
 
+import functools
 import math
 
 import numpy as np
@@ -35,10 +36,12 @@ TABLEAU = ("tA", "tB", "tC", "tE", "tE3", "tP", "tAx", "tCx")
 """The run's fields that hold the method's tableau (:mod:`hybridrill.engine.state`)."""
 
 
+@functools.cache
 def tableau(method: int) -> tuple[np.ndarray, ...]:
     """``(A, B, C, E, E3, P, A_EXTRA, C_EXTRA)`` of a method, from scipy's classes (RK45:
     ``E3`` zeros and no extra stages; DOP853: ``E`` is ``E5`` and ``P`` is ``D``): the run
-    keeps them (fields :data:`TABLEAU`), so that the compiled code borrows them."""
+    keeps them (fields :data:`TABLEAU`), so that the compiled code borrows them. Made once per
+    method and shared by every run (the engine only reads them)."""
     arrays: list[np.ndarray]
     if method == METHOD_RK45:
         arrays = [_RK45.A, _RK45.B, _RK45.C, _RK45.E, np.zeros(len(_RK45.E)), _RK45.P]

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..guards.events import SLIDING, choose_branch, crossed, fires_at_entry, tolerance
 from ..kernels import abi
-from .fields import field, fields
+from .fields import borrow, field, fields, model_of
 from .jit import hot, jit
 from .layout import (
     E_DIRECTION,
@@ -116,7 +116,7 @@ def _branches(run, i):
     (:func:`~hybridrill.guards.events.choose_branch`; tangent or sliding: 0). Inner surfaces
     first: twice, so that an outer one sees the inner ones' new branches; its raw event
     functions are then those of the state. Returns whether a branch changed."""
-    mo = run.model
+    mo = model_of(run)
     inst, dmode = fields(mo, "inst dmode")
     t, x, s, m = field(run, "F")[F_T], field(run, "x"), field(run, "s"), field(run, "m")
     value, size_ = field(mo, "raw"), field(mo, "size")
@@ -152,7 +152,7 @@ def _on_surface(run, i, k, q):
     from the instance's own flow, with its inputs as they are in the workspace (as its
     cascade sees them); any other is decided as the event-driven entry decides it, over the
     whole model, and then leaves the workspace's outputs as the new branches give them."""
-    mo = run.model
+    mo = model_of(run)
     inst, dmode, dsurf = fields(mo, "inst dmode dsurf")
     t, x, s, m = field(run, "F")[F_T], field(run, "x"), field(run, "s"), field(run, "m")
     d, so = inst[i, I_DEF], inst[i, I_SO]
@@ -192,7 +192,7 @@ def _cascade(run, i, source, edge, candidates, group):
     instant (its edges past their surface on their firing side fire; but not that edge again:
     the step may have overshot its guard, and a self-loop would fire once per cascade round).
     Returns the reason to stop, or 0."""
-    mo = run.model
+    mo = model_of(run)
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     F, x, s, m = fields(run, "F x s m")
     t = F[F_T]
@@ -268,7 +268,7 @@ def _capture(run, before, candidates, group, start, room):
     the transition records are full (call again with ``start = I[I_LOCATED]`` once they are
     emptied); ``before`` then holds the raw event functions at the new state, and ``run.K[0]``
     the flow there (the next step's first stage)."""
-    mo = run.model
+    mo = model_of(run)
     inst, dmode, dedge = fields(mo, "inst dmode dedge")
     F, I, x, s, m = fields(run, "F I x s m")
     t = F[F_T]
@@ -370,7 +370,13 @@ def advance_stepping(run):
         ``FINISHED``, ``STOPPED`` (the reason in ``run.I[I_STOP]``) or ``PAUSED`` (call again
         after emptying the records).
     """
-    mo = run.model
+    return _advance(borrow(run))  # borrowed: no references counted (engine.fields)
+
+
+@jit
+def _advance(run):
+    """:func:`advance_stepping` on the borrowed run."""
+    mo = model_of(run)
     F, I, x, sf, si = fields(run, "F I x sf si")
     t_end, dt = sf[SF_TEND], sf[SF_DT]
     before = field(run, "prior")
