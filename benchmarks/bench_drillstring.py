@@ -26,7 +26,22 @@ Ratios are to the hand-written numba loop (time / its time) and to the hand-writ
 ``solve_ivp`` loop ("faster": its time / time). Absolute times are not comparable across
 machines or runs.
 
-    python benchmarks/bench_drillstring.py [--repeats 5]
+The comparison with the numba loop is made two ways in the same run, after ``--warmup`` runs of
+every contender:
+
+* **interleaved**: the contenders take turns, one run each per round, ``--repeats`` rounds;
+  the ratio is the median over the rounds of each round's ratio (hybridrill's time over the
+  numba loop's in the same round, so that a change of the machine's load between rounds falls
+  on both), and the table's ``/numba`` column is that median too. Each run here finds the
+  processor's caches cold after the others;
+* **blocks**: ``--block`` runs of hybridrill back to back, then as many of the numba loop,
+  ``--blocks`` times: the ratio of the medians of all those runs, and the median over the
+  blocks of each pair of blocks' ratio of medians (warm caches).
+
+On a loaded machine use many repeats (``--repeats 30 --blocks 10``): the medians are what
+counts.
+
+    python benchmarks/bench_drillstring.py [--repeats 5] [--warmup 3] [--blocks 5] [--block 20]
 """
 
 from __future__ import annotations
@@ -273,7 +288,10 @@ def compile_times() -> tuple[float, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=5, help="interleaved rounds")
+    parser.add_argument("--warmup", type=int, default=3, help="untimed runs of each, first")
+    parser.add_argument("--blocks", type=int, default=5, help="rounds of back-to-back blocks")
+    parser.add_argument("--block", type=int, default=20, help="runs per block")
     parser.add_argument("--rtol", type=float, default=1e-8)
     parser.add_argument("--atol", type=float, default=1e-10)
     args = parser.parse_args()
@@ -282,8 +300,9 @@ def main() -> None:
     print(
         f"machine: {platform.machine()}, Python {platform.python_version()}; 100 s of "
         f"{MODEL.name} from rest, rtol {args.rtol:g}, atol {args.atol:g}, "
-        f"{args.repeats} repeats, interleaved"
+        f"{args.repeats} repeats, interleaved, after {args.warmup} warm-up runs of each"
     )
+    summary = []
     for omega in (16.0, 17.0):
         p = parameters(model, omega)
         reference = model.simulate(parameters={"Omega": omega}, rtol=1e-12, atol=1e-14)
@@ -303,6 +322,9 @@ def main() -> None:
         print("compiling (once; cached) ...", file=sys.stderr, flush=True)
         for name in ("hybridrill (compiled)", "hybridrill (scipy)", "numba loop"):
             runners[name]()  # compile before timing (the model's compile time: below)
+        for _ in range(args.warmup):
+            for runner in runners.values():
+                runner()
         times = {name: [] for name in runners}
         outputs = {}
         for _ in range(args.repeats):
@@ -312,6 +334,16 @@ def main() -> None:
                 times[name].append(time.perf_counter() - start)
         base = statistics.median(times["numba loop"])
         solve_ivp_loop = statistics.median(times["solve_ivp loop"])
+        ratio = {  # the median of the rounds' ratios to the numba loop
+            name: statistics.median(a / b for a, b in zip(times[name], times["numba loop"]))
+            for name in runners
+        }
+        compiled = times["hybridrill (compiled)"]
+        summary.append(
+            f"Omega = {omega:g}: interleaved, median of {args.repeats} rounds' ratios "
+            f"{ratio['hybridrill (compiled)']:.3f} (ratio of the medians "
+            f"{statistics.median(compiled) / base:.3f})"
+        )
         kind = model_metrics(model, reference)["classification"]
         print(
             f"\nOmega = {omega:g} ({kind} from rest); reference stick fraction over 50-100 s "
@@ -342,37 +374,52 @@ def main() -> None:
             error = float(np.max(np.abs(omega_b - ref_omega)))
             median = statistics.median(times[name])
             print(
-                f"{name:22} {min(times[name]):8.4f} {median:8.4f} {median / base:7.3f} "
+                f"{name:22} {min(times[name]):8.4f} {median:8.4f} {ratio[name]:7.3f} "
                 f"{solve_ivp_loop / median:7.1f} {nfev:7d} {n_events:7d} {error:10.2e} {drift:>12} "
                 f"{stick_fraction(omega_b, grid):11.4f}"
             )
     print(
-        "\nhybridrill (compiled) against the numba loop, warm: blocks of 20 runs of one, then of "
-        "the other, 5 rounds (interleaved, as above, each run finds the caches cold after the "
-        "others)"
+        f"\nhybridrill (compiled) against the numba loop, warm: blocks of {args.block} runs of "
+        f"one, then of the other, {args.blocks} rounds (interleaved, as above, each run finds "
+        "the caches cold after the others)"
     )
-    for omega in (16.0, 17.0):
-        blocks = {"hybridrill (compiled)": [], "numba loop": []}
+    for k, omega in enumerate((16.0, 17.0)):
         run = {
             "hybridrill (compiled)": lambda omega=omega: model.simulate(
                 parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol, backend="compiled"
             ),
             "numba loop": lambda omega=omega: numba_loop(omega, args.rtol, args.atol),
         }
-        for _ in range(5):
+        blocks = {name: [] for name in run}
+        for _ in range(args.blocks):
             for name, runner in run.items():
-                for _ in range(20):
+                block = []
+                for _ in range(args.block):
                     start = time.perf_counter()
                     runner()
-                    blocks[name].append(time.perf_counter() - start)
-        ours, theirs = blocks["hybridrill (compiled)"], blocks["numba loop"]
+                    block.append(time.perf_counter() - start)
+                blocks[name].append(block)
+        ours = [t for block in blocks["hybridrill (compiled)"] for t in block]
+        theirs = [t for block in blocks["numba loop"] for t in block]
+        per_block = statistics.median(
+            statistics.median(a) / statistics.median(b)
+            for a, b in zip(blocks["hybridrill (compiled)"], blocks["numba loop"])
+        )
         print(
             f"Omega = {omega:g}: hybridrill min {min(ours) * 1e3:.3f} ms, median "
             f"{statistics.median(ours) * 1e3:.3f} ms; numba loop min {min(theirs) * 1e3:.3f} ms, "
             f"median {statistics.median(theirs) * 1e3:.3f} ms; ratio of medians "
             f"{statistics.median(ours) / statistics.median(theirs):.3f}, of minima "
-            f"{min(ours) / min(theirs):.3f}"
+            f"{min(ours) / min(theirs):.3f}, median of the blocks' ratios {per_block:.3f}"
         )
+        medians = statistics.median(ours) / statistics.median(theirs)
+        summary[k] += (
+            f"; blocks, ratio of the medians {medians:.3f} (median of {args.blocks} blocks' "
+            f"ratios {per_block:.3f})"
+        )
+    print("\nhybridrill (compiled) / numba loop:")
+    for line in summary:
+        print(f"  {line}")
     cold, warm = compile_times()
     print(
         f"\ncompiled backend, compile time of this model in a fresh process: {cold:.2f} s with "

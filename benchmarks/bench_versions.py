@@ -1,13 +1,13 @@
 """Benchmark: this version of hybridrill against an earlier one, on the same machine.
 
 The earlier version is checked out from git into a temporary worktree; both run the same
-snippet (100 s of ``examples/navarro2004.toml`` from rest at ``Omega = 16`` on one backend,
-the scipy one by default, and the run's drillstring metrics) in child processes that
-alternate, old and new, so that the machine's noise falls on both alike. Prints the median
-times and their ratio.
+snippet (100 s of ``examples/navarro2004.toml`` from rest at ``Omega = 16``, or each of
+``--omega``, on one backend, the scipy one by default, and the run's drillstring metrics) in
+child processes that alternate, old and new, so that the machine's noise falls on both alike.
+Prints the median times, their ratio, and the median over the rounds of each round's ratio.
 
     python benchmarks/bench_versions.py [--against REV] [--rounds 5] [--repeats 5]
-                                        [--backend scipy|compiled]
+                                        [--backend scipy|compiled] [--omega 16 17]
 """
 
 from __future__ import annotations
@@ -28,11 +28,12 @@ import json, statistics, sys, time
 from hybridrill import load_model
 from hybridrill.analysis import model_metrics
 model = load_model(sys.argv[1])
-model.simulate()  # compile
+values = {"Omega": float(sys.argv[3])}
+model.simulate(parameters=values)  # compile
 simulate, metrics = [], []
 for _ in range(int(sys.argv[2])):
     start = time.perf_counter()
-    result = model.simulate()
+    result = model.simulate(parameters=values)
     simulate.append(time.perf_counter() - start)
     start = time.perf_counter()
     model_metrics(model, result)
@@ -41,10 +42,11 @@ print(json.dumps({"simulate": simulate, "metrics": metrics, "events": result.cou
 """
 
 
-def run(source: pathlib.Path, repeats: int, backend: str) -> dict:
+def run(source: pathlib.Path, repeats: int, backend: str, omega: float) -> dict:
     env = {**os.environ, "PYTHONPATH": str(source), "HYBRIDRILL_BACKEND": backend}
+    model = str(ROOT / "examples" / "navarro2004.toml")
     out = subprocess.run(
-        [sys.executable, "-c", SNIPPET, str(ROOT / "examples" / "navarro2004.toml"), str(repeats)],
+        [sys.executable, "-c", SNIPPET, model, str(repeats), str(omega)],
         env=env,
         capture_output=True,
         text=True,
@@ -60,6 +62,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--backend", default="scipy", choices=["scipy", "compiled"])
+    parser.add_argument("--omega", type=float, nargs="+", default=[16.0])
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         old = pathlib.Path(folder) / "old"
@@ -70,32 +73,45 @@ def main() -> None:
             capture_output=True,
         )
         try:
-            times = {"old": {"simulate": [], "metrics": []}, "new": {"simulate": [], "metrics": []}}
+            times = {
+                (name, omega): {"simulate": [], "metrics": []}
+                for name in ("old", "new")
+                for omega in args.omega
+            }
+            rounds: dict[tuple, list[float]] = {}
             events = {}
             for _ in range(args.rounds):
-                for name, source in (("old", old), ("new", ROOT)):
-                    out = run(source, args.repeats, args.backend)
-                    events[name] = out["events"]
+                for omega in args.omega:
+                    medians = {}
+                    for name, source in (("old", old), ("new", ROOT)):
+                        out = run(source, args.repeats, args.backend, omega)
+                        events[name, omega] = out["events"]
+                        for key in ("simulate", "metrics"):
+                            times[name, omega][key] += out[key]
+                            medians[name, key] = statistics.median(out[key])
                     for key in ("simulate", "metrics"):
-                        times[name][key] += out[key]
+                        ratio = medians["new", key] / medians["old", key]
+                        rounds.setdefault((omega, key), []).append(ratio)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT)
     revision = subprocess.run(
         ["git", "rev-parse", "--short", args.against], cwd=ROOT, capture_output=True, text=True
     ).stdout.strip()
     print(
-        f"100 s of navarro2004.toml at Omega = 16 ({args.backend} backend), {args.rounds} "
-        f"alternating rounds of {args.repeats}; old = {args.against} ({revision}), new = the "
-        "working tree"
+        f"100 s of navarro2004.toml ({args.backend} backend), {args.rounds} alternating rounds "
+        f"of {args.repeats}; old = {args.against} ({revision}), new = the working tree"
     )
-    for key in ("simulate", "metrics"):
-        old_median = statistics.median(times["old"][key])
-        new_median = statistics.median(times["new"][key])
-        print(
-            f"{key:<9} old {old_median * 1e3:8.2f} ms  new {new_median * 1e3:8.2f} ms  "
-            f"new/old {new_median / old_median:.3f}"
-        )
-    print(f"events: old {events['old']}, new {events['new']}")
+    for omega in args.omega:
+        print(f"Omega = {omega:g}:")
+        for key in ("simulate", "metrics"):
+            old_median = statistics.median(times["old", omega][key])
+            new_median = statistics.median(times["new", omega][key])
+            print(
+                f"  {key:<9} old {old_median * 1e3:8.2f} ms  new {new_median * 1e3:8.2f} ms  "
+                f"new/old {new_median / old_median:.3f} (median of the rounds' ratios "
+                f"{statistics.median(rounds[omega, key]):.3f})"
+            )
+        print(f"  events: old {events['old', omega]}, new {events['new', omega]}")
 
 
 if __name__ == "__main__":

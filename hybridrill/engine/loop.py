@@ -16,11 +16,13 @@ frozen (``run.s``), and may run up to ``run.sf[SF_TEND]``. Its right-hand side i
 model's flow (:func:`flow_at`, or :func:`hybridrill.engine.model.rhs` inside compiled code),
 which also solves for the branches of a sliding motion. The integrator takes steps; after each
 accepted step from ``t_old`` to ``t_new`` it calls :func:`step_events` (the compiled loop
-calls :func:`~hybridrill.engine.rules.detect` directly) with the new state and the step's
-interpolant, in the form of :mod:`hybridrill.engine.dense`, and stops when that reports an
-event or the end. Where it cannot go on (the step size underflows), it sets
-``run.I[I_FAILED]``. It keeps the steps it wants to keep (the caller's records); the loop
-keeps the state at the end of the segment (at the event: the root, and the state there).
+calls the two halves of :func:`~hybridrill.engine.rules.detect` directly: the events at the
+step's end, from its last stage, before it makes the step's dense output, then
+:func:`~hybridrill.engine.rules.locate`) with the new state and the step's interpolant, in the
+form of :mod:`hybridrill.engine.dense`, and stops when that reports an event or the end. Where
+it cannot go on (the step size underflows), it sets ``run.I[I_FAILED]``. It keeps the steps it
+wants to keep (the caller's records); the loop keeps the state at the end of the segment (at the
+event: the root, and the state there).
 
 Two integrators meet the contract: the native stepper (:mod:`hybridrill.engine.stepper`,
 RK45 and DOP853, the compiled backend) and scipy's :class:`~scipy.integrate.OdeSolver`
@@ -33,7 +35,18 @@ import numpy as np
 
 from .fields import borrow, field, fields, model_of
 from .jit import hot, jit
-from .rules import _prepare, after_segment, detect, entry, invariants, setup_segment, sliding_of
+from .rules import (
+    _prepare,
+    after_segment,
+    detect,
+    entry,
+    events_after,
+    events_at,
+    invariants,
+    locate,
+    setup_segment,
+    sliding_of,
+)
 from .state import (
     F_H,
     F_STOP_T,
@@ -169,9 +182,14 @@ def _step(run, ctx, tab, method):
         I[I_FAILED] = 1
         I[I_PHASE] = P_AFTER
         return
+    g1, r1 = fields(run, "g1 r1")  # the events at the step's end, before the interpolant's
+    if ctx[3] is None and t_old + h == t_new:  # stages: the last flow was there, at t_old + h
+        events_after(run, t_new, y_new, f_new, g1, r1)
+    else:
+        events_at(run, t_new, y_new, g1, r1, ctx[3])
     kind, rows, extra = interpolant(ctx, tab, method, t_old, h, y_old, y_new, f_new, K, work, coef)
     I[I_RHS] += extra
-    root = detect(run, t_old, t_new, y_new, (kind, rows, t_old, t_old, h, y_old, coef), ctx[3])
+    root = locate(run, t_old, t_new, (kind, rows, t_old, t_old, h, y_old, coef), ctx[3])
     I[I_STEPS] += 1
     if root < math.inf:
         t_point = root

@@ -11,7 +11,8 @@ derivatives); ``x`` is the state, ``s`` the branches, ``m`` the mode of each ins
 * :func:`flow` evaluates the outputs, then each instance's flow;
 * :func:`all_rates` and :func:`second` do the same for the first and second time derivatives
   (the chain rule runs through the port graph: the kernels take the derivatives of their
-  inputs);
+  inputs); :func:`rates_at` is :func:`all_rates` right after a :func:`flow` at the same
+  instant and state (the end of a Runge-Kutta step), without evaluating the flow again;
 * :func:`raw` evaluates one quantity of the raw event functions of every instance, or of one;
 * :func:`slide` replaces the branches of the surfaces the state slides along by their
   equivalent values (Filippov's), solving the linear system that keeps them on their surfaces.
@@ -28,7 +29,15 @@ import math
 import numpy as np
 
 from ..kernels import abi
-from ..kernels.fused import PASS_EXACT, PASS_FLOW, PASS_OUTPUTS, PASS_RATES, PASS_RAW, PASS_SECOND
+from ..kernels.fused import (
+    PASS_EXACT,
+    PASS_FLOW,
+    PASS_OUTPUTS,
+    PASS_RATES,
+    PASS_RATES_AT,
+    PASS_RAW,
+    PASS_SECOND,
+)
 from .call import evaluate, kernel
 from .fields import field, fields
 from .jit import hot, jit
@@ -40,6 +49,7 @@ __all__ = [
     "exact_outputs",
     "flow",
     "all_rates",
+    "rates_at",
     "second",
     "raw",
     "holds",
@@ -137,6 +147,16 @@ def all_rates(mo, t, x, s, m):
     """The outputs, the state's derivative, the outputs' derivatives and the raw event
     functions' derivatives of every instance, into the workspace."""
     _pass(mo, PASS_RATES, 0, t, x, s, m, field(mo, "rate"))
+
+
+@hot
+def rates_at(mo, t, x, s, m, dx):
+    """:func:`all_rates` at the instant and state of the last :func:`flow`, which gave
+    ``dx``: its outputs and inputs are in the workspace still, and the flow is ``dx``."""
+    xd = field(mo, "xd")
+    for i in range(dx.size):
+        xd[i] = dx[i]
+    _pass(mo, PASS_RATES_AT, 0, t, x, s, m, field(mo, "rate"))
 
 
 @jit

@@ -75,6 +75,7 @@ from .model import (
     call,
     holds,
     outputs,
+    rates_at,
     raw,
     second,
     slide,
@@ -141,7 +142,9 @@ __all__ = [
     "take",
     "setup_segment",
     "events_at",
+    "events_after",
     "detect",
+    "locate",
     "after_segment",
     "invariants",
 ]
@@ -783,9 +786,29 @@ def events_at(run, t, y, g, r, sliding):
     the evaluator: the rates (which evaluate the outputs and gather the inputs first), then the
     raw event functions on those inputs."""
     mo = model_of(run)
-    ev, s, m = fields(run, "ev s m")
+    s, m = fields(run, "s m")
     equivalent(sliding, mo, t, y, s, m)
     all_rates(mo, t, y, s, m)
+    _events(run, t, y, g, r)
+
+
+@jit
+def events_after(run, t, y, f, g, r):
+    """:func:`events_at` at the end ``(t, y)`` of a step of a segment without a sliding
+    motion whose last evaluation of the flow, at that instant and state, gave ``f``: the
+    outputs and inputs it evaluated are in the workspace still, so only the rates are evaluated
+    (:func:`~hybridrill.engine.model.rates_at`), not the flow again."""
+    s, m = fields(run, "s m")
+    rates_at(model_of(run), t, y, s, m, f)
+    _events(run, t, y, g, r)
+
+
+@hot
+def _events(run, t, y, g, r):
+    """The rest of :func:`events_at` after the rates: the raw event functions, then every
+    event's value and rate."""
+    mo = model_of(run)
+    ev, s, m = fields(run, "ev s m")
     raw_values, rate, inst = fields(mo, "raw rate inst")
     raw(mo, abi.EVENTS, -1, t, y, s, m, raw_values)
     t0 = field(run, "F")[F_T0]
@@ -911,11 +934,8 @@ def _earlier(run, t_old, end, step, sliding, found, which, at_event):
 @jit
 def detect(run, t_old, t_new, y_new, step, sliding):
     """The first event in the step from ``t_old`` to ``t_new`` (the events' values and rates
-    at ``t_old`` in ``run.g0``, ``run.r0``; ``step``: its interpolant): a sign change in an
-    event's direction (the earliest root, as :func:`scipy.integrate.solve_ivp`), or, in the
-    step and then in the part of it up to the event found, until nothing comes before it, a
-    dip through zero and back that the signs at the ends do not show and a crossing before the
-    one found (:func:`_earlier`).
+    at ``t_old`` in ``run.g0``, ``run.r0``; ``step``: its interpolant): the events at the
+    step's end (:func:`events_at`), then :func:`locate`.
 
     Returns
     -------
@@ -924,10 +944,20 @@ def detect(run, t_old, t_new, y_new, step, sliding):
         and ``run.r1`` the events' values and rates there and ``run.xr`` the state. Without an
         event, ``run.g1``, ``run.r1`` are the values and rates at ``t_new``.
     """
+    events_at(run, t_new, y_new, field(run, "g1"), field(run, "r1"), sliding)
+    return locate(run, t_old, t_new, step, sliding)
+
+
+@jit
+def locate(run, t_old, t_new, step, sliding):
+    """:func:`detect` once the events' values and rates at the step's end are in ``run.g1``,
+    ``run.r1``: a sign change in an event's direction (the earliest root, as
+    :func:`scipy.integrate.solve_ivp`), or, in the step and then in the part of it up to the
+    event found, until nothing comes before it, a dip through zero and back that the signs at
+    the ends do not show and a crossing before the one found (:func:`_earlier`)."""
     ev = field(run, "ev")
     ne = field(run, "I")[I_NE]
     g0, g1, r1 = fields(run, "g0 g1 r1")
-    events_at(run, t_new, y_new, g1, r1, sliding)
     found = math.inf
     which = -1
     for q in range(ne):  # sign changes in the event's direction

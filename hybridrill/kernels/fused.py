@@ -42,7 +42,7 @@ from . import abi
 
 __all__ = ["Plan", "plan", "evaluator", "PASSES"]
 
-PASS_OUTPUTS, PASS_FLOW, PASS_RATES, PASS_SECOND, PASS_EXACT, PASS_RAW = range(6)
+PASS_OUTPUTS, PASS_FLOW, PASS_RATES, PASS_SECOND, PASS_EXACT, PASS_RAW, PASS_RATES_AT = range(7)
 PASSES = {
     "outputs": PASS_OUTPUTS,
     "flow": PASS_FLOW,
@@ -50,6 +50,7 @@ PASSES = {
     "second": PASS_SECOND,
     "exact": PASS_EXACT,
     "raw": PASS_RAW,
+    "rates_at": PASS_RATES_AT,
 }
 """The passes of an evaluator, its argument ``what``:
 
@@ -69,7 +70,11 @@ PASSES = {
     user samples (:func:`hybridrill.engine.model.sample`);
 ``raw``
     quantity ``j`` (``EVENTS``, ``EVENT_RATES``, ``EVENT_RATES2``, ``SIZES``,
-    ``CONDITIONS``) of every instance's raw event functions into ``out``.
+    ``CONDITIONS``) of every instance's raw event functions into ``out``;
+``rates_at``
+    ``rates`` without its ``flow``: the outputs (``y``, ``u``) and the flow (``xd``) are
+    those a ``flow`` pass at the same instant and state left (the end of an integrator's step:
+    its last stage).
 """
 RAW = (abi.EVENTS, abi.EVENT_RATES, abi.EVENT_RATES2, abi.SIZES, abi.CONDITIONS)
 HOT = (abi.OUTPUTS, abi.FLOW, abi.OUTPUT_RATES, abi.EVENTS, abi.EVENT_RATES, abi.EXACT_OUTPUTS)
@@ -400,6 +405,7 @@ class _Writer:
                 self.each(p.flows, flows, abi.FLOW, zero, plain, "out", C_XO)
             if w == PASS_RATES:
                 self.each(p.flows, flows, abi.FLOW, zero, plain, "xd", C_XO)
+            if w in (PASS_RATES, PASS_RATES_AT):
                 self.outputs(abi.OUTPUT_RATES, rated, "yd", "yd", "ud", False)
                 self.each(p.raws, raws, abi.EVENT_RATES, zero, rated, "out", C_RO)
             if w == PASS_SECOND:
