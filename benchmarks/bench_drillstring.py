@@ -38,8 +38,13 @@ every contender:
   ``--blocks`` times: the ratio of the medians of all those runs, and the median over the
   blocks of each pair of blocks' ratio of medians (warm caches).
 
-On a loaded machine use many repeats (``--repeats 30 --blocks 10``): the medians are what
-counts.
+Every timed run runs with Python's garbage collector off (as :mod:`timeit` does), and the
+collector runs between the runs, so that no contender pays for the objects another one left
+(the scipy contenders leave many; their collection fell in the next run, hybridrill's). Both
+ratios are given in wall-clock time and, on the summary's second line, in the CPU time of the
+thread (:func:`time.thread_time`), which leaves out the time other processes take the
+processor for (not the caches they leave cold): on a loaded machine use many repeats
+(``--repeats 30 --blocks 10``) and read the medians and the CPU-time ratios.
 
     python benchmarks/bench_drillstring.py [--repeats 5] [--warmup 3] [--blocks 5] [--block 20]
 """
@@ -47,6 +52,7 @@ counts.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
 import os
@@ -286,6 +292,39 @@ def compile_times() -> tuple[float, float]:
     return seconds[0], seconds[1]
 
 
+def timed(runner):
+    """``(runner(), wall-clock seconds, CPU seconds of the thread)``, with the garbage
+    collector off during the run and a collection of the youngest objects before it."""
+    gc.collect(0)
+    gc.disable()
+    try:
+        start, start_cpu = time.perf_counter(), time.thread_time()
+        out = runner()
+        return out, time.perf_counter() - start, time.thread_time() - start_cpu
+    finally:
+        gc.enable()
+
+
+def _ratios(times: dict, rounds: int) -> str:
+    """hybridrill's (compiled) interleaved times against the numba loop's, in words."""
+    ours, theirs = times["hybridrill (compiled)"], times["numba loop"]
+    each = statistics.median(a / b for a, b in zip(ours, theirs))
+    medians = statistics.median(ours) / statistics.median(theirs)
+    return f"median of {rounds} rounds' ratios {each:.3f} (ratio of the medians {medians:.3f})"
+
+
+def _block_ratios(blocks: dict) -> str:
+    """hybridrill's (compiled) blocks against the numba loop's, in words."""
+    ours, theirs = blocks["hybridrill (compiled)"], blocks["numba loop"]
+    each = statistics.median(
+        statistics.median(a) / statistics.median(b) for a, b in zip(ours, theirs)
+    )
+    flat = statistics.median(t for b in ours for t in b) / statistics.median(
+        t for b in theirs for t in b
+    )
+    return f"ratio of the medians {flat:.3f} (median of {len(ours)} blocks' ratios {each:.3f})"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5, help="interleaved rounds")
@@ -302,7 +341,7 @@ def main() -> None:
         f"{MODEL.name} from rest, rtol {args.rtol:g}, atol {args.atol:g}, "
         f"{args.repeats} repeats, interleaved, after {args.warmup} warm-up runs of each"
     )
-    summary = []
+    summary, cpu_summary = [], []
     for omega in (16.0, 17.0):
         p = parameters(model, omega)
         reference = model.simulate(parameters={"Omega": omega}, rtol=1e-12, atol=1e-14)
@@ -326,24 +365,20 @@ def main() -> None:
             for runner in runners.values():
                 runner()
         times = {name: [] for name in runners}
+        cpu = {name: [] for name in runners}
         outputs = {}
         for _ in range(args.repeats):
             for name, runner in runners.items():
-                start = time.perf_counter()
-                outputs[name] = runner()
-                times[name].append(time.perf_counter() - start)
-        base = statistics.median(times["numba loop"])
+                outputs[name], wall, spent = timed(runner)
+                times[name].append(wall)
+                cpu[name].append(spent)
         solve_ivp_loop = statistics.median(times["solve_ivp loop"])
         ratio = {  # the median of the rounds' ratios to the numba loop
             name: statistics.median(a / b for a, b in zip(times[name], times["numba loop"]))
             for name in runners
         }
-        compiled = times["hybridrill (compiled)"]
-        summary.append(
-            f"Omega = {omega:g}: interleaved, median of {args.repeats} rounds' ratios "
-            f"{ratio['hybridrill (compiled)']:.3f} (ratio of the medians "
-            f"{statistics.median(compiled) / base:.3f})"
-        )
+        summary.append(f"Omega = {omega:g}: interleaved {_ratios(times, args.repeats)}")
+        cpu_summary.append(f"Omega = {omega:g}: interleaved {_ratios(cpu, args.repeats)}")
         kind = model_metrics(model, reference)["classification"]
         print(
             f"\nOmega = {omega:g} ({kind} from rest); reference stick fraction over 50-100 s "
@@ -391,34 +426,31 @@ def main() -> None:
             "numba loop": lambda omega=omega: numba_loop(omega, args.rtol, args.atol),
         }
         blocks = {name: [] for name in run}
+        cpu_blocks = {name: [] for name in run}
         for _ in range(args.blocks):
             for name, runner in run.items():
-                block = []
+                block, cpu_block = [], []
                 for _ in range(args.block):
-                    start = time.perf_counter()
-                    runner()
-                    block.append(time.perf_counter() - start)
+                    _, wall, spent = timed(runner)
+                    block.append(wall)
+                    cpu_block.append(spent)
                 blocks[name].append(block)
+                cpu_blocks[name].append(cpu_block)
         ours = [t for block in blocks["hybridrill (compiled)"] for t in block]
         theirs = [t for block in blocks["numba loop"] for t in block]
-        per_block = statistics.median(
-            statistics.median(a) / statistics.median(b)
-            for a, b in zip(blocks["hybridrill (compiled)"], blocks["numba loop"])
-        )
         print(
             f"Omega = {omega:g}: hybridrill min {min(ours) * 1e3:.3f} ms, median "
             f"{statistics.median(ours) * 1e3:.3f} ms; numba loop min {min(theirs) * 1e3:.3f} ms, "
-            f"median {statistics.median(theirs) * 1e3:.3f} ms; ratio of medians "
-            f"{statistics.median(ours) / statistics.median(theirs):.3f}, of minima "
-            f"{min(ours) / min(theirs):.3f}, median of the blocks' ratios {per_block:.3f}"
+            f"median {statistics.median(theirs) * 1e3:.3f} ms; of minima "
+            f"{min(ours) / min(theirs):.3f}; {_block_ratios(blocks)}"
         )
-        medians = statistics.median(ours) / statistics.median(theirs)
-        summary[k] += (
-            f"; blocks, ratio of the medians {medians:.3f} (median of {args.blocks} blocks' "
-            f"ratios {per_block:.3f})"
-        )
-    print("\nhybridrill (compiled) / numba loop:")
+        summary[k] += f"; blocks {_block_ratios(blocks)}"
+        cpu_summary[k] += f"; blocks {_block_ratios(cpu_blocks)}"
+    print("\nhybridrill (compiled) / numba loop, wall-clock time:")
     for line in summary:
+        print(f"  {line}")
+    print("the same in CPU time of the thread:")
+    for line in cpu_summary:
         print(f"  {line}")
     cold, warm = compile_times()
     print(

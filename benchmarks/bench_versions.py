@@ -24,7 +24,7 @@ import tempfile
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 SNIPPET = """
-import json, statistics, sys, time
+import gc, json, statistics, sys, time
 from hybridrill import load_model
 from hybridrill.analysis import model_metrics
 model = load_model(sys.argv[1])
@@ -32,12 +32,14 @@ values = {"Omega": float(sys.argv[3])}
 model.simulate(parameters=values)  # compile
 simulate, metrics = [], []
 for _ in range(int(sys.argv[2])):
+    gc.collect(0); gc.disable()  # no run pays for the objects another left
     start = time.perf_counter()
     result = model.simulate(parameters=values)
     simulate.append(time.perf_counter() - start)
     start = time.perf_counter()
     model_metrics(model, result)
     metrics.append(time.perf_counter() - start)
+    gc.enable()
 print(json.dumps({"simulate": simulate, "metrics": metrics, "events": result.counters.n_events}))
 """
 

@@ -15,7 +15,9 @@ compiled call itself, and the compiled call into its parts, against the hand-wri
   loop's time splits into passes and the rest (the step's arithmetic, the event rules,
   records).
 
-Every figure is the median of ``--repeats`` runs, back to back (warm caches).
+Every figure is the median of ``--repeats`` runs, back to back (warm caches), in CPU time of
+the thread (:func:`time.thread_time`: on a machine shared with other work, the time the others
+take is left out; the caches they leave cold are not).
 
     python benchmarks/profile_drillstring.py [--omega 16] [--repeats 200]
 """
@@ -52,9 +54,9 @@ def _passes(mo, t, x, s, m, dx, n):
 def _median(fn, repeats: int) -> float:
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.thread_time()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(time.thread_time() - start)
     return statistics.median(times)
 
 
@@ -83,7 +85,7 @@ def main() -> None:
         run = prepare()
         run.recorder = _recorder(run)
         run.A["si"][S.SI_DENSE] = 1
-        start = time.perf_counter()
+        start = time.thread_time()
         calls = 0
         while True:
             code = advance(run.run)
@@ -91,11 +93,11 @@ def main() -> None:
             run.recorder.flush(run.A, True, code in (S.FINISHED, S.STOPPED))
             if code != S.PAUSED:
                 break
-        middle = time.perf_counter()
+        middle = time.thread_time()
         run.calls = calls
         run.result("completed", "")
         loop_times.append(middle - start)
-        result_times.append(time.perf_counter() - middle)
+        result_times.append(time.thread_time() - middle)
     loop_s, result_s = statistics.median(loop_times), statistics.median(result_times)
     whole_s = _median(whole, args.repeats)
     numba_s = _median(lambda: handwritten_numba.simulate(args.omega, T_END, 1e-8, 1e-10), 200)
@@ -104,9 +106,9 @@ def main() -> None:
     x = np.zeros(len(automaton.states))
     n = 100_000
     _passes(run.model, 0.0, x, run.A["s"], run.A["m"], run.A["f"], 10)
-    start = time.perf_counter()
+    start = time.thread_time()
     _passes(run.model, 0.0, x, run.A["s"], run.A["m"], run.A["f"], n)
-    pass_s = (time.perf_counter() - start) / n
+    pass_s = (time.thread_time() - start) / n
 
     steps, rhs, events = counters.n_steps, counters.n_rhs, counters.n_events
     print(
