@@ -26,12 +26,33 @@ Ratios are to the hand-written numba loop (time / its time) and to the hand-writ
 ``solve_ivp`` loop ("faster": its time / time). Absolute times are not comparable across
 machines or runs.
 
-    python benchmarks/bench_drillstring.py [--repeats 5]
+The comparison with the numba loop is made two ways in the same run, after ``--warmup`` runs of
+every contender:
+
+* **interleaved**: the contenders take turns, one run each per round, ``--repeats`` rounds;
+  the ratio is the median over the rounds of each round's ratio (hybridrill's time over the
+  numba loop's in the same round, so that a change of the machine's load between rounds falls
+  on both), and the table's ``/numba`` column is that median too. Each run here finds the
+  processor's caches cold after the others;
+* **blocks**: ``--block`` runs of hybridrill back to back, then as many of the numba loop,
+  ``--blocks`` times: the ratio of the medians of all those runs, and the median over the
+  blocks of each pair of blocks' ratio of medians (warm caches).
+
+Every timed run runs with Python's garbage collector off (as :mod:`timeit` does), and the
+collector runs between the runs, so that no contender pays for the objects another one left
+(the scipy contenders leave many; their collection fell in the next run, hybridrill's). Both
+ratios are given in wall-clock time and, on the summary's second line, in the CPU time of the
+thread (:func:`time.thread_time`), which leaves out the time other processes take the
+processor for (not the caches they leave cold): on a loaded machine use many repeats
+(``--repeats 30 --blocks 10``) and read the medians and the CPU-time ratios.
+
+    python benchmarks/bench_drillstring.py [--repeats 5] [--warmup 3] [--blocks 5] [--block 20]
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import math
 import os
@@ -271,9 +292,45 @@ def compile_times() -> tuple[float, float]:
     return seconds[0], seconds[1]
 
 
+def timed(runner):
+    """``(runner(), wall-clock seconds, CPU seconds of the thread)``, with the garbage
+    collector off during the run and a collection of the youngest objects before it."""
+    gc.collect(0)
+    gc.disable()
+    try:
+        start, start_cpu = time.perf_counter(), time.thread_time()
+        out = runner()
+        return out, time.perf_counter() - start, time.thread_time() - start_cpu
+    finally:
+        gc.enable()
+
+
+def _ratios(times: dict, rounds: int) -> str:
+    """hybridrill's (compiled) interleaved times against the numba loop's, in words."""
+    ours, theirs = times["hybridrill (compiled)"], times["numba loop"]
+    each = statistics.median(a / b for a, b in zip(ours, theirs))
+    medians = statistics.median(ours) / statistics.median(theirs)
+    return f"median of {rounds} rounds' ratios {each:.3f} (ratio of the medians {medians:.3f})"
+
+
+def _block_ratios(blocks: dict) -> str:
+    """hybridrill's (compiled) blocks against the numba loop's, in words."""
+    ours, theirs = blocks["hybridrill (compiled)"], blocks["numba loop"]
+    each = statistics.median(
+        statistics.median(a) / statistics.median(b) for a, b in zip(ours, theirs)
+    )
+    flat = statistics.median(t for b in ours for t in b) / statistics.median(
+        t for b in theirs for t in b
+    )
+    return f"ratio of the medians {flat:.3f} (median of {len(ours)} blocks' ratios {each:.3f})"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--repeats", type=int, default=5, help="interleaved rounds")
+    parser.add_argument("--warmup", type=int, default=3, help="untimed runs of each, first")
+    parser.add_argument("--blocks", type=int, default=5, help="rounds of back-to-back blocks")
+    parser.add_argument("--block", type=int, default=20, help="runs per block")
     parser.add_argument("--rtol", type=float, default=1e-8)
     parser.add_argument("--atol", type=float, default=1e-10)
     args = parser.parse_args()
@@ -282,8 +339,9 @@ def main() -> None:
     print(
         f"machine: {platform.machine()}, Python {platform.python_version()}; 100 s of "
         f"{MODEL.name} from rest, rtol {args.rtol:g}, atol {args.atol:g}, "
-        f"{args.repeats} repeats, interleaved"
+        f"{args.repeats} repeats, interleaved, after {args.warmup} warm-up runs of each"
     )
+    summary, cpu_summary = [], []
     for omega in (16.0, 17.0):
         p = parameters(model, omega)
         reference = model.simulate(parameters={"Omega": omega}, rtol=1e-12, atol=1e-14)
@@ -303,15 +361,24 @@ def main() -> None:
         print("compiling (once; cached) ...", file=sys.stderr, flush=True)
         for name in ("hybridrill (compiled)", "hybridrill (scipy)", "numba loop"):
             runners[name]()  # compile before timing (the model's compile time: below)
+        for _ in range(args.warmup):
+            for runner in runners.values():
+                runner()
         times = {name: [] for name in runners}
+        cpu = {name: [] for name in runners}
         outputs = {}
         for _ in range(args.repeats):
             for name, runner in runners.items():
-                start = time.perf_counter()
-                outputs[name] = runner()
-                times[name].append(time.perf_counter() - start)
-        base = statistics.median(times["numba loop"])
+                outputs[name], wall, spent = timed(runner)
+                times[name].append(wall)
+                cpu[name].append(spent)
         solve_ivp_loop = statistics.median(times["solve_ivp loop"])
+        ratio = {  # the median of the rounds' ratios to the numba loop
+            name: statistics.median(a / b for a, b in zip(times[name], times["numba loop"]))
+            for name in runners
+        }
+        summary.append(f"Omega = {omega:g}: interleaved {_ratios(times, args.repeats)}")
+        cpu_summary.append(f"Omega = {omega:g}: interleaved {_ratios(cpu, args.repeats)}")
         kind = model_metrics(model, reference)["classification"]
         print(
             f"\nOmega = {omega:g} ({kind} from rest); reference stick fraction over 50-100 s "
@@ -342,37 +409,49 @@ def main() -> None:
             error = float(np.max(np.abs(omega_b - ref_omega)))
             median = statistics.median(times[name])
             print(
-                f"{name:22} {min(times[name]):8.4f} {median:8.4f} {median / base:7.3f} "
+                f"{name:22} {min(times[name]):8.4f} {median:8.4f} {ratio[name]:7.3f} "
                 f"{solve_ivp_loop / median:7.1f} {nfev:7d} {n_events:7d} {error:10.2e} {drift:>12} "
                 f"{stick_fraction(omega_b, grid):11.4f}"
             )
     print(
-        "\nhybridrill (compiled) against the numba loop, warm: blocks of 20 runs of one, then of "
-        "the other, 5 rounds (interleaved, as above, each run finds the caches cold after the "
-        "others)"
+        f"\nhybridrill (compiled) against the numba loop, warm: blocks of {args.block} runs of "
+        f"one, then of the other, {args.blocks} rounds (interleaved, as above, each run finds "
+        "the caches cold after the others)"
     )
-    for omega in (16.0, 17.0):
-        blocks = {"hybridrill (compiled)": [], "numba loop": []}
+    for k, omega in enumerate((16.0, 17.0)):
         run = {
             "hybridrill (compiled)": lambda omega=omega: model.simulate(
                 parameters={"Omega": omega}, rtol=args.rtol, atol=args.atol, backend="compiled"
             ),
             "numba loop": lambda omega=omega: numba_loop(omega, args.rtol, args.atol),
         }
-        for _ in range(5):
+        blocks = {name: [] for name in run}
+        cpu_blocks = {name: [] for name in run}
+        for _ in range(args.blocks):
             for name, runner in run.items():
-                for _ in range(20):
-                    start = time.perf_counter()
-                    runner()
-                    blocks[name].append(time.perf_counter() - start)
-        ours, theirs = blocks["hybridrill (compiled)"], blocks["numba loop"]
+                block, cpu_block = [], []
+                for _ in range(args.block):
+                    _, wall, spent = timed(runner)
+                    block.append(wall)
+                    cpu_block.append(spent)
+                blocks[name].append(block)
+                cpu_blocks[name].append(cpu_block)
+        ours = [t for block in blocks["hybridrill (compiled)"] for t in block]
+        theirs = [t for block in blocks["numba loop"] for t in block]
         print(
             f"Omega = {omega:g}: hybridrill min {min(ours) * 1e3:.3f} ms, median "
             f"{statistics.median(ours) * 1e3:.3f} ms; numba loop min {min(theirs) * 1e3:.3f} ms, "
-            f"median {statistics.median(theirs) * 1e3:.3f} ms; ratio of medians "
-            f"{statistics.median(ours) / statistics.median(theirs):.3f}, of minima "
-            f"{min(ours) / min(theirs):.3f}"
+            f"median {statistics.median(theirs) * 1e3:.3f} ms; of minima "
+            f"{min(ours) / min(theirs):.3f}; {_block_ratios(blocks)}"
         )
+        summary[k] += f"; blocks {_block_ratios(blocks)}"
+        cpu_summary[k] += f"; blocks {_block_ratios(cpu_blocks)}"
+    print("\nhybridrill (compiled) / numba loop, wall-clock time:")
+    for line in summary:
+        print(f"  {line}")
+    print("the same in CPU time of the thread:")
+    for line in cpu_summary:
+        print(f"  {line}")
     cold, warm = compile_times()
     print(
         f"\ncompiled backend, compile time of this model in a fresh process: {cold:.2f} s with "
