@@ -63,7 +63,10 @@ def signals(
     times = np.asarray(times, dtype=float)
     states = result.trajectory(times) if times.size else np.empty((len(result.states), 0))
     states = states.reshape(len(result.states), -1)
-    vectors = result.trace.vectors_at(times)
+
+    def vectors():  # the modes, only for outputs
+        return result.trace.vectors_at(times)
+
     return _evaluate(result.automaton, result.parameters, names, times, states, vectors, aliases)
 
 
@@ -111,7 +114,10 @@ def stored_signals(
         chunk = rows[start : start + CHUNK]
         t = times[chunk]
         after = second[start : start + CHUNK]
-        vectors = result.trace.vectors_at(np.where(after, t, np.nextafter(t, -np.inf)))
+
+        def vectors(t=t, after=after):  # the modes, only for outputs
+            return result.trace.vectors_at(np.where(after, t, np.nextafter(t, -np.inf)))
+
         states = trajectory.points[chunk].T  # (a view: _evaluate wants it time-major again)
         values = _evaluate(result.automaton, result.parameters, names, t, states, vectors, aliases)
         for name in names:
@@ -154,11 +160,12 @@ def evaluate(
             vectors[mode] = layout.mode_vector(mode)
         rows.append(vectors[mode])
     table = np.array(rows, dtype=np.int64).reshape(len(rows), len(layout.names))
-    return _evaluate(automaton, parameters, names, times, states, table, aliases)
+    return _evaluate(automaton, parameters, names, times, states, lambda: table, aliases)
 
 
 def _evaluate(automaton, parameters, names, times, states, vectors, aliases):
-    """:func:`evaluate` with the mode vector of each time (rows of ``vectors``)."""
+    """:func:`evaluate` with the mode vector of each time (the rows of ``vectors()``, asked
+    for only if an output is wanted: states need no modes)."""
     targets = {name: resolve(automaton, name, aliases) for name in names}
     wanted = [t for t in dict.fromkeys(targets.values()) if t in automaton.output_names]
     values: dict[str, np.ndarray] = {}
@@ -175,7 +182,7 @@ def _evaluate(automaton, parameters, names, times, states, vectors, aliases):
                 mo,
                 np.ascontiguousarray(times, dtype=float),
                 np.ascontiguousarray(states.T),
-                np.ascontiguousarray(vectors, dtype=np.int64),
+                np.ascontiguousarray(vectors(), dtype=np.int64),
                 out,
             )
         columns = {name: k for k, name in enumerate(automaton.output_names)}

@@ -242,19 +242,19 @@ class ModeTrace(Sequence[Visit]):
 
     def _visits(self, visits: Sequence[int] | np.ndarray) -> np.ndarray:
         """The mode vectors of ``visits`` (in any order), shape ``(len(visits), components)``."""
-        visits = np.asarray(visits, dtype=np.int64)
-        out = np.empty((len(visits), len(self.initial)), dtype=np.int64)
+        # each distinct visit built once, in order, from the last (or its checkpoint)
+        unique, inverse = np.unique(np.asarray(visits, dtype=np.int64), return_inverse=True)
+        out = np.empty((len(unique), len(self.initial)), dtype=np.int64)
         stride, marks = self._checkpoints
         vector, at = None, -1
-        for k in np.argsort(visits, kind="stable").tolist():
-            v = int(visits[k])
-            if vector is None or v // stride != at // stride or v < at:
-                vector, at = self._vector(v), v
-            elif v > at:
+        for k, v in enumerate(unique.tolist()):
+            if vector is None or v // stride != at // stride:
+                vector = self._vector(v)
+            else:
                 self._apply(vector, self._first[at], self._first[v])
-                at = v
+            at = v
             out[k] = vector
-        return out
+        return out[inverse.ravel()]
 
     def _event_edge(self, e: int) -> str:
         return " + ".join(self.edge_labels[self._first[e] : self._first[e + 1]])

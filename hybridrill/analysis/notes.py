@@ -61,9 +61,6 @@ def run_notes(model, result: Result) -> list[str]:
     graph = getattr(model, "graph", None)
     if graph is None or result.t_final <= result.t_start:
         return []
-    from ..units import signal_units
-
-    units = signal_units(model)
     notes = []
     for component, sub in graph.components.items():
         if sub.reference is None:
@@ -86,6 +83,9 @@ def run_notes(model, result: Result) -> list[str]:
             missed = _never_reached(model, result, component, sub.reference[1], set_point[1])
             if missed is not None:
                 signal, best = missed
+                from ..units import signal_units  # only for a note: it reads every component
+
+                units = signal_units(model)
                 name, value = set_point
                 unit = f" {units[name]}" if name in units else ""
                 notes.append(
@@ -102,6 +102,8 @@ def _set_point(model, result: Result, component: str, local: str) -> tuple[str, 
     source = model.automaton.part(component).parameter(local)
     if isinstance(source, str):
         return source, float(result.parameters[source])
+    if isinstance(source, sp.Symbol) and source.name in result.parameters:
+        return source.name, float(result.parameters[source.name])  # no substitution needed
     if any(s.name == "t" for s in source.free_symbols):
         return None
     names = [s.name for s in source.free_symbols]
