@@ -32,6 +32,7 @@ __all__ = [
     "ChatteringError",
     "SolverError",
     "TimeLimitError",
+    "RecordLimitError",
     "Interrupted",
     "closest",
     "did_you_mean",
@@ -205,6 +206,13 @@ class TimeLimitError(SimulationStopped):
     (:attr:`~hybridrill.options.SimulationOptions.max_wall_s`)."""
 
     status = "timeout"
+
+
+class RecordLimitError(SimulationStopped):
+    """What the run recorded outgrew its memory budget
+    (:attr:`~hybridrill.options.SimulationOptions.max_record_mb`)."""
+
+    status = "memory"
 
 
 class Interrupted(SimulationStopped):

@@ -13,6 +13,7 @@ __all__ = [
     "BACKENDS",
     "COMPILED_METHODS",
     "MAX_STEPS",
+    "UNBOUNDED",
     "METHODS",
     "SimulationOptions",
     "check_span",
@@ -32,6 +33,8 @@ MAX_STEPS = 10**9
 """The most steps a run's span may need at its smallest allowed step: ``(t_end - t_start) /
 max_step`` (the event-driven solver) or ``/ dt`` (the time-stepping one). A run beyond it
 would not end in a lifetime (and would fill memory first): refused before it starts."""
+UNBOUNDED = ("max_step", "max_wall_s", "max_record_mb")
+"""The settings that may be ``inf`` (no bound)."""
 SOLVERS = ("events", "stepping")
 """The solvers: the event-driven loop, or the time-stepping one (``SimulationOptions.solver``)."""
 
@@ -90,6 +93,12 @@ class SimulationOptions:
         :data:`~hybridrill.engine.state.CHUNK` steps or so) and between the steps of scipy's
         solvers; a run beyond it stops with a :class:`~hybridrill.errors.TimeLimitError`
         (status ``"timeout"``) that carries the partial result (``sweep --point-timeout``).
+    max_record_mb : float
+        The memory budget of what the run records (step points, dense output, transitions),
+        in MiB (default 2048; ``inf``: none). Checked where ``max_wall_s`` is; a run beyond it
+        (``t_end = 1e300`` with ``max_step = inf``) stops with a
+        :class:`~hybridrill.errors.RecordLimitError` (status ``"memory"``) that carries the
+        partial result.
     """
 
     rtol: float = 1e-8
@@ -107,6 +116,7 @@ class SimulationOptions:
     solver: str = "events"
     dt: float = 0.0
     max_wall_s: float = math.inf
+    max_record_mb: float = 2048.0
     _chosen: bool = field(default=True, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -114,11 +124,11 @@ class SimulationOptions:
             compiled = self.method in COMPILED_METHODS
             object.__setattr__(self, "backend", "compiled" if compiled else "scipy")
             object.__setattr__(self, "_chosen", False)
-        for name in ("rtol", "atol", "max_step", "max_event_rate", "guard_tol", "max_wall_s"):
+        for name in ("rtol", "atol", "max_event_rate", "guard_tol", *UNBOUNDED):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
                 raise ModelError(f"expected a positive number, got {value!r}", (name,))
-            if name not in ("max_step", "max_wall_s") and not math.isfinite(value):
+            if name not in UNBOUNDED and not math.isfinite(value):
                 raise ModelError(f"expected a finite number, got {value!r}", (name,))
         for name in ("max_events", "rate_window", "max_cascade"):
             value = getattr(self, name)

@@ -308,7 +308,7 @@ class Result:
         The requested time span.
     t_final : float
         The time reached (``t_end`` unless the run stopped early).
-    status : {"completed", "zeno", "failed", "timeout", "interrupted"}
+    status : {"completed", "zeno", "failed", "timeout", "memory", "interrupted"}
     message : str
         The diagnosis when the run stopped early, else ``""``.
     trace : ModeTrace

@@ -41,6 +41,7 @@ from .errors import (
     ChatteringError,
     Interrupted,
     ModelError,
+    RecordLimitError,
     SimulationStopped,
     SolverError,
     TimeLimitError,
@@ -262,6 +263,7 @@ class _Recorder:
         self.tr_i: list[np.ndarray] = []
         self.tr_x: list[np.ndarray] = []
         self.n_trx = 0
+        self.nbytes = 0  # recorded so far: step points, interpolants, transitions
 
     # -- segments -------------------------------------------------------------------------
     def start(self) -> None:
@@ -275,9 +277,11 @@ class _Recorder:
         self.times.append(t)
         self.points.append(y)
         self.n_points += len(t)
+        self.nbytes += t.nbytes + y.nbytes
         if iv is not None and self.keep:
             self.intervals.append(iv)
             self.n_intervals += len(iv[0])
+            self.nbytes += sum(a.nbytes for a in iv)
         if self.observe is not None:
             self.open.append((t, y, iv))
 
@@ -308,6 +312,7 @@ class _Recorder:
             self.tr_i.append(rows)
             self.tr_x.append(take(A["tr_x"][: I[S.I_NTRX]]))
             self.n_trx += I[S.I_NTRX]
+            self.nbytes += sum(a[-1].nbytes for a in (self.tr_t, self.tr_i, self.tr_x))
         I[S.I_NTR] = I[S.I_NTRX] = 0
         if not native:
             return
@@ -463,13 +468,17 @@ class _Run:
                     wall = time.perf_counter() - self.clock - self.compile_s
                     self.progress(float(self.A["F"][S.F_T]), wall)
 
-    def _halt(self) -> str:
+    def _halt(self, pending: int = 0) -> str:
         """Why the run is to stop at this safe point: ``"interrupted"`` (a signal,
-        :mod:`hybridrill.interrupts`), ``"timeout"`` (past ``max_wall_s``), or ``""``."""
+        :mod:`hybridrill.interrupts`), ``"timeout"`` (past ``max_wall_s``), ``"memory"``
+        (its records, with ``pending`` bytes not yet handed to the recorder, past
+        ``max_record_mb``), or ``""``."""
         if requested():
             return "interrupted"
         if time.perf_counter() - self.clock - self.compile_s > self.options.max_wall_s:
             return "timeout"
+        if self.recorder.nbytes + pending > self.options.max_record_mb * 2**20:
+            return "memory"
         return ""
 
     def halted(self, reason: str) -> SimulationStopped:
@@ -484,6 +493,14 @@ class _Run:
                 f"{where!r}; the run is kept up to there"
             )
             return Interrupted(message, self.result(Interrupted.status, message), signum)
+        if reason == "memory":
+            message = (
+                f"the run's records (steps, dense output) passed max_record_mb = "
+                f"{self.options.max_record_mb:g} MiB at t = {t:.12g} of {self.t_end:g} in mode "
+                f"{where!r}, the run is kept up to there; take a shorter span, set max_step, "
+                "dense = false, or a larger max_record_mb"
+            )
+            return RecordLimitError(message, self.result(RecordLimitError.status, message))
         message = (
             f"the run took longer than max_wall_s = {self.options.max_wall_s:g} s of wall-clock "
             f"time; stopped at t = {t:.12g} in mode {where!r}, the run is kept up to there"
@@ -504,6 +521,8 @@ class _Run:
         record.start()
         times, points, intervals = [t0], [y0], []
         n = len(y0)
+        # what a step kept in these lists costs, Python's objects included
+        step_bytes = 8 * (n + 1) + 160 + (8 * (self.rows + 1) * n + 400 if keep_intervals else 0)
         while True:
             message = solver.step()
             if solver.status == "failed":
@@ -535,7 +554,7 @@ class _Run:
                     intervals.append((kind, rows, solver.t_old, t_ref, h, np.array(y_old), padded))
             if found:
                 break
-            self.halting = self._halt()
+            self.halting = self._halt(len(times) * step_bytes)
             if self.halting:  # stopped between two steps: the run is kept up to this one
                 break
         I[S.I_RHS] += solver.nfev

@@ -360,6 +360,19 @@ def test_simulate_refuses_a_span_of_too_many_steps():
     assert caught.value.key == "dt"
 
 
+@pytest.mark.parametrize("backend", ["compiled", "scipy"])
+def test_a_run_past_its_record_budget_stops_and_keeps_it(backend):
+    """t_end = 1e300 with max_step = inf: no span check can bound it; its records do."""
+    from hybridrill import RecordLimitError
+
+    model = load_model(THERMOSTAT)
+    with time_limit(20), pytest.raises(RecordLimitError, match="max_record_mb = 2 MiB") as caught:
+        model.simulate(t_end=1e300, max_record_mb=2, backend=backend)
+    result = caught.value.result
+    assert result.status == "memory" and 0 < result.t_final < 1e300
+    assert result.trajectory.t[-1] == result.t_final  # kept up to the stop
+
+
 @pytest.fixture
 def no_open(monkeypatch):
     """Fail if a file is opened: a refusal must come from its status alone."""

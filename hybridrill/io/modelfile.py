@@ -46,7 +46,7 @@ from typing import cast
 
 from ..errors import ModelError, ModelFileError, closest, did_you_mean
 from ..model import Analysis, Model
-from ..options import SimulationOptions
+from ..options import UNBOUNDED, SimulationOptions
 from ..reading import MAX_MODEL_BYTES, read_limited
 from .automaton_table import read_automaton, required_table
 from .components_table import read_graph
@@ -280,7 +280,7 @@ def _read_simulation(table: Table | None):
         raise table.error(f"t_end ({t_end:g}) must be later than t_start ({t_start:g})", "t_end")
     settings = {}
     for key, kind in _SETTINGS.items():
-        if key in ("max_step", "max_wall_s"):  # inf (no limit) is the default, may be written
+        if key in UNBOUNDED:  # inf (no limit) may be written
             value = table.take_number(key, allow_infinity=True)
         else:
             value = getattr(table, f"take_{kind}")(key)

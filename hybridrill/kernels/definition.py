@@ -35,8 +35,23 @@ from ..errors import ExpressionError
 from ..guards.surfaces import Surface, freeze
 from ..symbolic import magnitude, relax
 from ..symbolic import t as TIME
+from ..symbolic.budget import affine_in, expand_within, rate_size
 
-__all__ = ["Definition", "ModeExpressions", "SurfaceInfo", "content_key", "too_deep"]
+__all__ = [
+    "MAX_RATE_SIZE",
+    "Definition",
+    "ModeExpressions",
+    "SurfaceInfo",
+    "content_key",
+    "too_deep",
+]
+
+MAX_RATE_SIZE = 50_000
+"""The largest time derivative (first or second) of one expression, in nodes of its tree as
+:func:`~hybridrill.symbolic.budget.rate_size` estimates them before differentiating: some 400
+times the largest of the library's components (131, the second derivative of the bit's
+guards); beyond it sympy would take minutes and gigabytes, so such an expression is refused at
+its key (a product of 12 sines of the states passes in a second, one of 60 would take hours)."""
 
 
 def content_key(automaton: HybridAutomaton) -> str:
@@ -142,11 +157,12 @@ class ModeExpressions:
         self.branches = tuple(s.branch for s in self.surfaces)
         self.raw = [*guards_frozen, *(s.expr for s in self.surfaces)]
         d = definition
-        self.flow_rates = [d.rate(e) for e in self.flow]
-        self.output_rates = [d.rate(e) for e in self.outputs]
-        self.output_rates2 = [d.rate(e, second=True) for e in self.output_rates]
-        self.raw_rates = [d.rate(e) for e in self.raw]
-        self.raw_rates2 = [d.rate(e, second=True) for e in self.raw_rates]
+        where = _keys(a, name, self.edges, self.surfaces)
+        self.flow_rates = d.rates(self.flow, where["flow"])
+        self.output_rates = d.rates(self.outputs, where["outputs"])
+        self.output_rates2 = d.rates(self.output_rates, where["outputs"], second=True)
+        self.raw_rates = d.rates(self.raw, where["raw"])
+        self.raw_rates2 = d.rates(self.raw_rates, where["raw"], second=True)
         self.exact_outputs = outputs
         self.sizes = [
             *(sp.Integer(0) if e.guard is None else magnitude(e.guard) for e in self.edges),
@@ -174,12 +190,11 @@ class ModeExpressions:
             for e in [*exprs, *others]:
                 if not e.has(branch):
                     continue
-                slope = sp.diff(e, branch)
-                if e.is_polynomial(branch) and not slope.has(branch):  # affine in the branch
-                    terms.append(slope)  # (the jump is twice the slope)
+                if affine_in(e, branch):
+                    terms.append(sp.diff(e, branch))  # (the jump is twice the slope)
                     continue
                 low = e.subs(branch, -1)
-                terms += [sp.expand(e.subs(branch, 1) - low), sp.expand(e.subs(branch, 0) - low)]
+                terms += [expand_within(e.subs(branch, k) - low) for k in (1, 0)]
             if any(term.free_symbols - self._parameters for term in terms):
                 sizes.append(sp.Integer(-1))
             else:
@@ -196,7 +211,7 @@ class ModeExpressions:
             for e in smooth:
                 if not e.has(branch):
                     continue
-                if not e.is_polynomial(branch) or sp.degree(e, branch) > 1:
+                if not affine_in(e, branch):
                     affine = False
                     continue
                 slope = sp.diff(e, branch)
@@ -207,6 +222,27 @@ class ModeExpressions:
             local = not surface.expr.free_symbols & set(d.u)
             info.append(SurfaceInfo(surface.origin, dynamic, affine, coupled, local))
         return info
+
+
+def _keys(
+    a: HybridAutomaton, mode: str, edges: Sequence[Edge], surfaces: Sequence[Surface]
+) -> dict[str, list[tuple[tuple[str, ...], str]]]:
+    """Where each expression of a mode is in the automaton, for messages: per list (``flow``,
+    ``outputs``, ``raw``: the guards of ``edges``, then the surfaces), a key and what it is."""
+    index = {id(e): i for i, e in enumerate(a.edges)}
+    return {
+        "flow": [(("modes", mode, "flow", s), "") for s in a.states],
+        "outputs": [(("modes", mode, "outputs", o), "") for o in a.output_names],
+        "raw": [
+            *(((f"edges[{index[id(e)]}]", "guard"), "") for e in edges),
+            *((("modes", mode), f"the surface of {_short(s.origin)}: ") for s in surfaces),
+        ],
+    }
+
+
+def _short(text: str, most: int = 60) -> str:
+    """``text`` cut to ``most`` characters for a message."""
+    return text if len(text) <= most else text[: most - 3] + "..."
 
 
 def _depth(expr: sp.Basic | None) -> int:
@@ -303,6 +339,46 @@ class Definition:
         }
         self.modes: list[ModeExpressions] = []
         self.modes = [ModeExpressions(self, name) for name in a.modes]
+
+    def rates(
+        self,
+        exprs: Sequence[sp.Expr],
+        where: Sequence[tuple[tuple[str, ...], str]],
+        second: bool = False,
+    ) -> list[sp.Expr]:
+        """:meth:`rate` of each of ``exprs`` within the budget of the symbolic work.
+
+        Parameters
+        ----------
+        exprs : sequence of sympy.Expr
+        where : sequence of (path, str)
+            For each, its key in the automaton and a phrase naming it there (a surface).
+        second : bool
+            See :meth:`rate`.
+
+        Raises
+        ------
+        ExpressionError
+            At an expression's key, if its derivative would be larger than
+            :data:`MAX_RATE_SIZE` nodes (:func:`~hybridrill.symbolic.budget.rate_size`).
+        """
+        varying = {TIME, *self.x, *self.u, *((*self.xd, *self.ud) if second else ())}
+        out = []
+        for expr, (path, what) in zip(exprs, where):
+            cap = 10 * MAX_RATE_SIZE
+            size = rate_size(expr, varying, cap=cap)
+            if size > MAX_RATE_SIZE:
+                order = "second" if second else "first"
+                some = "over" if size >= cap else "some"
+                raise ExpressionError(
+                    f"{what}its {order} time derivative would have {some} {size:,} nodes, more "
+                    f"than the symbolic work's bound of {MAX_RATE_SIZE:,} "
+                    "(hybridrill.kernels.definition.MAX_RATE_SIZE; a product of k factors has "
+                    "derivatives of k^2 and k^3 terms); write it with fewer factors",
+                    path,
+                )
+            out.append(self.rate(expr, second))
+        return out
 
     def rate(self, expr: sp.Expr, second: bool = False) -> sp.Expr:
         """The total time derivative of ``expr`` with its branches constant: ``dexpr/dt`` plus

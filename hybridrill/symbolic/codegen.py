@@ -33,6 +33,13 @@ class _Printer(PythonCodePrinter):
     def _print_Float(self, expr: sp.Float) -> str:  # exact round trip
         return repr(float(expr))
 
+    # every quantity is real, but sympy writes abs(exp(x)), rebuilt, as exp(re(x))
+    def _print_re(self, expr: sp.re) -> str:
+        return self._print(expr.args[0])
+
+    def _print_im(self, expr: sp.im) -> str:
+        return "0.0"
+
 
 _PRINTER = _Printer({"fully_qualified_modules": True, "inline": True})
 _COUNTER = itertools.count()

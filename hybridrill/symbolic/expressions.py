@@ -345,11 +345,19 @@ def _check_result(expr: sp.Basic, builder: _Builder) -> None:
                 raise builder.fail(f"the constant {node} is not a finite real number")
 
 
+def _real(expr: sp.Basic) -> sp.Basic:
+    """``expr`` with sympy's real and imaginary parts taken back: every quantity of a model is
+    real, but sympy, whose symbols may be complex, writes ``abs(exp(x))`` as ``exp(re(x))``."""
+    if not expr.has(sp.re, sp.im):
+        return expr
+    return expr.replace(sp.re, lambda a: a).replace(sp.im, lambda a: sp.Integer(0))
+
+
 def _parse(text, symbols, path, file, build) -> sp.Basic:
     builder = _Builder(text if isinstance(text, str) else repr(text), symbols, path, file)
     node = _syntax_tree(text, builder)
     try:
-        result = build(builder, node)
+        result = _real(build(builder, node))
         _check_result(result, builder)
     except ExpressionError:
         raise
