@@ -376,6 +376,23 @@ def _run(args) -> int:
     )
     if args.no_trajectory and stick_modes(model) is not None and not stepping:
         recorder = Recorder(model, parameters, args.t_end, args.window)
+    # a signal from here on stops the run at a safe point; one after the run's last safe point
+    # waits until what it computed is measured, printed and written (a second one does not)
+    with interrupts.checking():
+        code = _report(args, model, parameters, t_end, recorder)
+        signum = interrupts.clear()
+    if signum:
+        name = signal.Signals(signum).name
+        _print(
+            f"hybridrill: interrupted ({name}) after the run ended; its result is kept",
+            file=sys.stderr,
+        )
+        return 128 + signum
+    return code
+
+
+def _report(args, model, parameters, t_end, recorder) -> int:
+    """Run the model of ``args`` and print and write its result; the exit code."""
     code = EXIT_OK
     progress = _Progress(model.name, t_end)
     try:

@@ -5,8 +5,10 @@ way (:func:`checking`, entered by :meth:`hybridrill.simulate._Run.execute`) a si
 *requests* a stop (:func:`requested`): the run loop looks between the calls of the compiled
 loop (and between the steps of scipy's solvers) and stops there with an
 :class:`~hybridrill.errors.Interrupted` that carries the partial result, built like that of any
-stopped run. Outside a run the signal raises :class:`Interrupt` (a :class:`KeyboardInterrupt`
-that knows its signal) where the program is.
+stopped run. Outside a run, and for a second signal while a stop is requested, the signal
+raises :class:`Interrupt` (a :class:`KeyboardInterrupt` that knows its signal) where the
+program is. ``hybridrill run`` keeps its whole report under :func:`checking`, so that a signal
+after the run's last safe point still leaves its result printed and written.
 """
 
 from __future__ import annotations
@@ -43,10 +45,10 @@ def exit_code(exc: BaseException) -> int:
 
 
 def _handler(signum: int, frame: object) -> None:
-    if _state["checking"]:  # a run is under way: it stops at its next safe point
+    if _state["checking"] and not _state["requested"]:  # it stops at its next safe point
         _state["requested"] = signum
         return
-    raise Interrupt(signum)
+    raise Interrupt(signum)  # outside a run, or a second signal: at once
 
 
 def requested() -> int:

@@ -140,6 +140,34 @@ def test_run_stopped_by_a_signal_keeps_its_result(tmp_path, signum, backend, cod
     assert len(rows) > 2
 
 
+@pytest.mark.parametrize("signals", [1, 2])
+def test_a_signal_after_the_run_ended_keeps_its_result(tmp_path, capsys, monkeypatch, signals):
+    """The window after the run's last safe point: the result is still printed and written
+    (exit 130); a second signal stops the command at once."""
+    import hybridrill.cli
+
+    measure = hybridrill.cli.model_metrics
+
+    def late(*args, **kwargs):  # the run has ended: its report is being made
+        for _ in range(signals):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)  # (the handler runs at the next bytecode)
+        return measure(*args, **kwargs)
+
+    monkeypatch.setattr(hybridrill.cli, "model_metrics", late)
+    model = model_file(tmp_path, STIFF, "short.toml")
+    samples = tmp_path / "samples.csv"
+    with time_limit(60):
+        code = main(["run", str(model), "--t-end", "1", "--csv", str(samples), "--dt", "0.5"])
+    out, err = capsys.readouterr()
+    assert code == 130 and "Traceback" not in err
+    if signals == 1:
+        assert "model stiff: completed at t = 1" in out and samples.exists()
+        assert err.strip().endswith("interrupted (SIGINT) after the run ended; its result is kept")
+    else:
+        assert err.strip().endswith("hybridrill: interrupted (SIGINT)") and not samples.exists()
+
+
 def children(pid: int) -> list[int]:
     """The child processes of ``pid`` (Linux's /proc)."""
     path = pathlib.Path(f"/proc/{pid}/task/{pid}/children")
