@@ -54,6 +54,7 @@ from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean, pr
 from .graph import PortGraph
 from .io.exports import FORMATS, export
 from .io.files import naming
+from .io.library_warnings import translated
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
 from .options import BACKENDS, METHODS, SOLVERS
@@ -304,8 +305,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
+    where = str(getattr(args, "model", None) or "")
     try:
-        with interrupts.handled():
+        with interrupts.handled(), translated(where, lambda line: _print(line, file=sys.stderr)):
             return args.handler(args)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM outside a run: one line, 130 or 143
         _print(f"hybridrill: interrupted ({_signal_name(exc)})", file=sys.stderr)

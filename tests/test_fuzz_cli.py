@@ -501,3 +501,48 @@ def test_a_byte_order_mark_is_skipped(tmp_path, capsys):
     code, out, err = run(capsys, "check", model)
     assert code == 0, err
     assert "ok: model 'thermostat'" in out
+
+
+# -- library warnings in hybridrill's words -------------------------------------------------------
+def test_a_library_warning_is_one_line_of_hybridrills_words_once(capsys):
+    code, out, err = run(capsys, "run", THERMOSTAT, "--backend", "scipy", "--rtol", "1e-20")
+    lines = [line for line in err.splitlines() if "compiling" not in line]
+    assert code == 0 and lines == [
+        f"hybridrill: warning: {THERMOSTAT}: rtol is below what the solver can reach (it ran "
+        "with rtol = 2.22e-14); give --rtol or [simulation] rtol of 1e-13 or more"
+    ]  # one line, though every segment's solver warned
+
+
+def test_numpy_numba_and_sympy_warnings_are_translated(capsys, monkeypatch):
+    import warnings
+
+    import numpy as np
+    from numba.core.errors import NumbaWarning
+    from sympy.utilities.exceptions import SymPyDeprecationWarning
+
+    import hybridrill.cli
+
+    measure = hybridrill.cli.model_metrics
+
+    def noisy(*args, **kwargs):
+        for _ in range(3):
+            np.float64(1e308) * np.float64(10.0)
+            np.array([0.0]) / np.array([0.0])
+            warnings.warn("Cannot cache compiled function 'kernel'", NumbaWarning, stacklevel=2)
+            warnings.warn(
+                SymPyDeprecationWarning(
+                    "old", deprecated_since_version="1.0", active_deprecations_target="x"
+                ),
+                stacklevel=2,
+            )
+        return measure(*args, **kwargs)
+
+    monkeypatch.setattr(hybridrill.cli, "model_metrics", noisy)
+    code, out, err = run(capsys, "run", THERMOSTAT)
+    lines = [line for line in err.splitlines() if "compiling" not in line]
+    assert code == 0 and len(lines) == 4 and "Traceback" not in err, err
+    assert all(line.startswith(f"hybridrill: warning: {THERMOSTAT}: ") for line in lines)
+    assert "passed the largest float (overflow in scalar multiply)" in lines[0]
+    assert "not a number (NaN, from an invalid divide" in lines[1]
+    assert "could not be kept in the cache" in lines[2]
+    assert lines[3].endswith("sympy warned while running: old") or "sympy warned" in lines[3]

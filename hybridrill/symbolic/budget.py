@@ -19,7 +19,8 @@ from the structure of an expression, and expand only what is cheap to expand:
 from __future__ import annotations
 
 import math
-from collections.abc import Set
+from collections.abc import Callable, Set
+from typing import Any
 
 import sympy as sp
 
@@ -37,6 +38,24 @@ EXPAND_BUDGET = 500
 :func:`affine_in` to expand; an expansion of 500 terms takes sympy some 0.3 s."""
 
 _CAP = 10**12
+
+
+def _bottom_up(expr: sp.Basic, opens: Callable[[sp.Basic], bool], value: Callable) -> Any:
+    """``value(node, values)`` of ``expr``, computed children first without recursion (the
+    tree may be deeper than Python's stack), each distinct subtree once: ``values`` are those
+    of the node's arguments where ``opens(node)``, else ``None``."""
+    memo: dict[sp.Basic, Any] = {}
+    stack: list[tuple[sp.Basic, bool]] = [(expr, False)]
+    while stack:
+        node, ready = stack.pop()
+        if node in memo:
+            continue
+        if not ready and opens(node):
+            stack.append((node, True))
+            stack.extend((arg, False) for arg in node.args)
+            continue
+        memo[node] = value(node, [memo[a] for a in node.args] if ready else None)
+    return memo[expr]
 
 
 def expanded_terms(expr: sp.Basic, cap: int = _CAP) -> int:
@@ -58,30 +77,22 @@ def expanded_terms(expr: sp.Basic, cap: int = _CAP) -> int:
     -------
     int
     """
-    memo: dict[sp.Basic, int] = {}
-    # post-order without recursion: the tree may be deeper than Python's stack
-    stack: list[tuple[sp.Basic, bool]] = [(expr, False)]
-    while stack:
-        node, ready = stack.pop()
-        if node in memo:
-            continue
-        if not ready and (node.is_Add or node.is_Mul or node.is_Pow):
-            stack.append((node, True))
-            stack.extend((arg, False) for arg in node.args)
-            continue
+
+    def count(node: sp.Basic, terms: list[int] | None) -> int:
+        if terms is None:
+            return 1
         if node.is_Add:
-            count = sum(memo[a] for a in node.args)
-        elif node.is_Mul:
-            count = 1
-            for a in node.args:
-                count = min(cap, count * memo[a])
-        elif node.is_Pow and node.exp.is_Integer and node.exp > 0:
-            n, k = memo[node.base], int(node.exp)
-            count = _multinomial(n, k, cap)
-        else:
-            count = 1
-        memo[node] = min(cap, count)
-    return memo[expr]
+            return min(cap, sum(terms))
+        if node.is_Mul:
+            product = 1
+            for n in terms:
+                product = min(cap, product * n)
+            return product
+        if node.exp.is_Integer and node.exp > 0:  # a power
+            return _multinomial(terms[0], int(node.exp), cap)
+        return 1
+
+    return _bottom_up(expr, lambda node: node.is_Add or node.is_Mul or node.is_Pow, count)
 
 
 def _multinomial(n: int, k: int, cap: int) -> int:
@@ -103,34 +114,21 @@ def degree_bound(expr: sp.Basic, symbol: sp.Symbol) -> float:
     """An upper bound on the degree of ``expr`` as a polynomial in ``symbol``, from its tree:
     ``inf`` where ``symbol`` is inside anything but sums, products and powers to non-negative
     integers (then ``expr`` is not known to be a polynomial in it)."""
-    memo: dict[sp.Basic, float] = {}
-    stack: list[tuple[sp.Basic, bool]] = [(expr, False)]
-    while stack:
-        node, ready = stack.pop()
-        if node in memo:
-            continue
-        if not node.has(symbol):
-            memo[node] = 0
-            continue
-        if node == symbol:
-            memo[node] = 1
-            continue
-        structural = node.is_Add or node.is_Mul
+
+    def opens(node: sp.Basic) -> bool:
         power = node.is_Pow and node.exp.is_Integer and node.exp >= 0
-        if not (structural or power):
-            memo[node] = math.inf
-            continue
-        if not ready:
-            stack.append((node, True))
-            stack.extend((arg, False) for arg in node.args)
-            continue
+        return (node.is_Add or node.is_Mul or power) and node.has(symbol)
+
+    def degree(node: sp.Basic, degrees: list[float] | None) -> float:
+        if degrees is None:
+            return 1 if node == symbol else math.inf if node.has(symbol) else 0
         if node.is_Add:
-            memo[node] = max(memo[a] for a in node.args)
-        elif node.is_Mul:
-            memo[node] = sum(memo[a] for a in node.args)
-        else:
-            memo[node] = memo[node.base] * int(node.exp)
-    return memo[expr]
+            return max(degrees)
+        if node.is_Mul:
+            return sum(degrees)
+        return degrees[0] * int(node.exp)
+
+    return _bottom_up(expr, opens, degree)
 
 
 def affine_in(expr: sp.Expr, symbol: sp.Symbol, budget: int = EXPAND_BUDGET) -> bool:
@@ -196,23 +194,13 @@ def rate_size(expr: sp.Basic, varying: Set[sp.Basic], cap: int = _CAP) -> int:
         Some upper bound of the size of ``sum(diff(expr, v) for v in varying)``; 0 where
         ``expr`` has none of them.
     """
+
     # per node: its size, the summed sizes of its derivatives by each varying symbol, and
-    # (a bound on) how many varying symbols it has; post-order, without recursion
-    memo: dict[sp.Basic, tuple[int, int, int]] = {}
-    stack: list[tuple[sp.Basic, bool]] = [(expr, False)]
-    while stack:
-        node, ready = stack.pop()
-        if node in memo:
-            continue
-        if not node.args:
+    # (a bound on) how many varying symbols it has
+    def sizes(node: sp.Basic, parts: list[tuple[int, int, int]] | None) -> tuple[int, int, int]:
+        if parts is None:
             hit = int(node in varying)
-            memo[node] = (1, hit, hit)
-            continue
-        if not ready:
-            stack.append((node, True))
-            stack.extend((arg, False) for arg in node.args)
-            continue
-        parts = [memo[a] for a in node.args]
+            return (1, hit, hit)
         size = min(cap, 1 + sum(p[0] for p in parts))
         symbols = min(len(varying), sum(p[2] for p in parts))
         rates = sum(p[1] for p in parts)
@@ -222,5 +210,6 @@ def rate_size(expr: sp.Basic, varying: Set[sp.Basic], cap: int = _CAP) -> int:
             rate = rates + sum(k * (1 + size - s) for s, _, k in parts)
         else:  # a power or a function: per symbol, its derivative's size times each argument's
             rate = rates + sum(k * (size + 2) for _, _, k in parts)
-        memo[node] = (size, min(cap, rate), symbols)
-    return memo[expr][1]
+        return (size, min(cap, rate), symbols)
+
+    return _bottom_up(expr, lambda node: bool(node.args), sizes)[1]
