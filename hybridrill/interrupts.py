@@ -16,9 +16,9 @@ from __future__ import annotations
 import contextlib
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
-__all__ = ["Interrupt", "checking", "exit_code", "handled", "requested"]
+__all__ = ["Interrupt", "cancelled_when", "checking", "exit_code", "handled", "requested"]
 
 _state: dict[str, int] = {"checking": 0, "requested": 0}
 
@@ -51,9 +51,29 @@ def _handler(signum: int, frame: object) -> None:
     raise Interrupt(signum)  # outside a run, or a second signal: at once
 
 
+_local = threading.local()  # .check: this thread's test that its work was cancelled
+
+
 def requested() -> int:
-    """The signal whose stop was requested during the current run (0: none)."""
-    return _state["requested"]
+    """The signal whose stop was requested during the current run (0: none); ``SIGTERM``
+    where the work of this thread was cancelled (:func:`cancelled_when`)."""
+    if _state["requested"]:
+        return _state["requested"]
+    check = getattr(_local, "check", None)
+    return int(signal.SIGTERM) if check is not None and check() else 0
+
+
+@contextlib.contextmanager
+def cancelled_when(check: Callable[[], bool]) -> Iterator[None]:
+    """In the block, a run in this thread stops at its next safe point, as for ``SIGTERM``,
+    once ``check()`` says its work was cancelled (a sweep's batch on a Dask worker, whose
+    threads no signal reaches)."""
+    previous = getattr(_local, "check", None)
+    _local.check = check
+    try:
+        yield
+    finally:
+        _local.check = previous
 
 
 @contextlib.contextmanager
@@ -74,7 +94,7 @@ def checking() -> Iterator[None]:
 def clear() -> int:
     """Take the request of the current run (return its signal, 0 if none): the run stops for
     it and reports it itself."""
-    signum, _state["requested"] = _state["requested"], 0
+    signum, _state["requested"] = requested(), 0
     return signum
 
 

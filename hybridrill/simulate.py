@@ -672,10 +672,17 @@ def _diagnose(run: _Run) -> tuple[type[SimulationStopped], str]:
         )
     if reason == S.STOP_CASCADE:
         times, table, _ = run.recorder.transitions()
-        chain = ", ".join(layout.edge_label(*row[:3]) for row in table[-6:].tolist())
+        labels = [layout.edge_label(*row[:3]) for row in table[-6:].tolist()]
+        hint = ""
+        if len(labels) > 1 and len(set(labels)) == 1:  # one edge again and again
+            hint = (
+                f"; edge {labels[0]!r} leaves the state where it fires again at once (a state "
+                "at rest on the boundary of its mode, such as a ball on the floor: the model "
+                "needs a mode for it)"
+            )
         return ZenoError, (
             f"an instantaneous cascade of edges at t = {t:.12g} did not settle after "
-            f"{opts.max_cascade} edges (max_cascade); the last: {chain}"
+            f"{opts.max_cascade} edges (max_cascade); the last: {', '.join(labels)}{hint}"
         )
     if reason == S.STOP_CHATTERING:
         origin = layout.kernel(i).origins[int(A["m"][i])][j]

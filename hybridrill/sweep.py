@@ -43,6 +43,7 @@ import numpy as np
 from .analysis import classify, model_metrics
 from .analysis.field import STRING_METRICS
 from .errors import Interrupted, ModelError, SimulationStopped
+from .interrupts import cancelled_when
 from .io.files import naming, replace_atomically
 
 try:
@@ -715,11 +716,31 @@ class Sweep:
 
         workers = max(1, sum(client.nthreads().values()))
         futures = {
-            client.submit(run_points, *self._batch(b), pure=False): b
+            client.submit(_dask_points, *self._batch(b), pure=False): b
             for b in self.batches(todo, workers)
         }
-        for future in dask_completed(futures):
-            yield from zip(futures[future], future.result())
+        try:
+            for future in dask_completed(futures):
+                yield from zip(futures[future], future.result())
+        except BaseException:  # Ctrl-C, an error, the consumer gone: the cluster drops the rest
+            client.cancel(list(futures), force=True)
+            raise
+
+
+def _dask_points(*batch) -> list[dict]:
+    """:func:`run_points` as a task on a Dask worker: its runs stop at their next safe point
+    once the sweep has cancelled the task (interrupted, or stopped by an error)."""
+    from distributed import get_worker
+    from distributed.worker import thread_state
+
+    worker, key = get_worker(), thread_state.key
+
+    def cancelled() -> bool:
+        task = worker.state.tasks.get(key)
+        return task is None or task.state not in ("executing", "long-running")
+
+    with cancelled_when(cancelled):
+        return run_points(*batch)
 
 
 PARENT_CHECK_S = 1.0

@@ -168,6 +168,34 @@ def test_a_signal_after_the_run_ended_keeps_its_result(tmp_path, capsys, monkeyp
         assert err.strip().endswith("hybridrill: interrupted (SIGINT)") and not samples.exists()
 
 
+def test_an_interrupted_sweep_leaves_no_work_on_its_dask_cluster(tmp_path):
+    """The batches not yet run are cancelled on the cluster, not left for its workers."""
+    distributed = pytest.importorskip("distributed")
+    from hybridrill.sweep import Sweep, parse_grid
+
+    model = model_file(tmp_path, LONG, "long.toml")
+    out = str(tmp_path / "r.csv")
+    sweep = Sweep(str(model), [parse_grid("w=1:2:16")], out, t_end=1000.0, batch_size=1)
+
+    def stop(done, total):
+        raise KeyboardInterrupt
+
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        (worker,) = cluster.workers.values()
+        with time_limit(120), pytest.raises(KeyboardInterrupt):
+            sweep.run(scheduler=cluster.scheduler_address, progress=stop)
+        stopped = time.monotonic()
+        while (
+            cluster.scheduler.tasks or worker.state.executing
+        ) and time.monotonic() < stopped + 20:
+            time.sleep(0.01)
+        assert not cluster.scheduler.tasks  # none left to run for the sweep
+        took = time.monotonic() - stopped  # the running point (some 1.6 s) stopped at once
+        assert not worker.state.executing and took < 0.5, took
+
+
 def children(pid: int) -> list[int]:
     """The child processes of ``pid`` (Linux's /proc)."""
     path = pathlib.Path(f"/proc/{pid}/task/{pid}/children")

@@ -358,3 +358,15 @@ def test_the_bit_takes_transition_to_slip_inside_a_step_that_ends_elsewhere():
     result = simulate(rig_automaton("stribeck"), 3.0, parameters=RIG_CASE, **TIGHT)
     assert result.trace[3].edge == "bit.transition->slip"
     assert result.trace[3].t_end == pytest.approx(1.72467301, abs=1e-7)
+
+
+def test_a_ball_at_rest_on_the_floor_is_zeno_at_once_not_after_falling_through_it():
+    from conftest import EXAMPLES
+
+    from hybridrill import loads_model
+
+    text = (EXAMPLES / "bouncing_ball.toml").read_text().replace("h = 1.0", "h = 0.0")
+    with pytest.raises(ZenoError, match="edge 'impact' leaves the state where it fires") as caught:
+        loads_model(text).simulate(t_end=10.0)
+    result = caught.value.result
+    assert result.t_final == 0.0 and result.final_state == {"h": 0.0, "v": 0.0}

@@ -618,12 +618,14 @@ def entry(run):
             return invariants(run, STOP_ENTERED)
         if taken == field(run, "si")[SI_CASCADE]:
             return stop(run, STOP_CASCADE, group[0, 0], group[0, 1], t)
+        sources = m[group[:size_group, 0]].copy()
         code = take(run, group, size_group)
         if code:
             return code
         if left:  # on the boundary of two modes: not sent back by the other's leaving rule
-            for q in range(size_group):
-                entered[group[q, 0]] = LEFT
+            for q in range(size_group):  # (a self-loop is tested again: at a fixed point, a
+                if m[group[q, 0]] != sources[q]:  # ball at rest on the floor, it is Zeno)
+                    entered[group[q, 0]] = LEFT
         code = limited(run, t, False, WK_EDGE, group[0, 0], 0, group[0, 1])
         if code:
             return code
