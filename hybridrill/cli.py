@@ -48,6 +48,7 @@ from .analysis import (
     load_run_document,
     model_metrics,
     stick_modes,
+    unfired_guards,
 )
 from .compose import Composition
 from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean, printable
@@ -416,6 +417,8 @@ def _report(args, model, parameters, t_end, recorder) -> int:
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
     progress.done(result)
+    for line in unfired_guards(result, model.options().guard_tol):
+        _print(f"hybridrill: warning: {args.model}: {line}", file=sys.stderr)
     metrics = model_metrics(model, result, args.window, recorder)
     if args.csv:
         try:

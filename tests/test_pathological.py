@@ -370,3 +370,27 @@ def test_a_ball_at_rest_on_the_floor_is_zeno_at_once_not_after_falling_through_i
         loads_model(text).simulate(t_end=10.0)
     result = caught.value.result
     assert result.t_final == 0.0 and result.final_state == {"h": 0.0, "v": 0.0}
+
+
+def test_a_mode_entered_past_its_own_exit_is_warned_of(tmp_path, capsys):
+    """Static torque below the kinetic one: the bit enters slip at rest, decelerates at once and
+    turns backwards; the run completes, and the command line says why it is wrong."""
+    from conftest import EXAMPLES
+
+    from hybridrill import load_model, loads_model
+    from hybridrill.analysis import unfired_guards
+    from hybridrill.cli import main
+
+    good = (EXAMPLES / "spring_bit.toml").read_text()
+    text = good.replace("Ts = 8.0", "Ts = 3.0").replace('"0 < Tc < Ts", ', "")
+    result = loads_model(text).simulate()
+    found = unfired_guards(result, 1e-10)
+    assert result.status == "completed" and min(result.y[2]) < 0  # backwards
+    assert found[0].startswith("at t = 2.56849315068 mode 'slip' began on the guard of edge ")
+    assert "'slip->stick' (w_b = 0, falling)" in found[0]
+    assert unfired_guards(load_model(EXAMPLES / "spring_bit.toml").simulate(), 1e-10) == []
+    path = tmp_path / "backwards.toml"
+    path.write_text(text)
+    assert main(["run", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert f"hybridrill: warning: {path}: at t = 2.56849315068 mode 'slip'" in err

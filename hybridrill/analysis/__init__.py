@@ -12,6 +12,7 @@
 """
 
 from .compare import DIVERGENCE_RTOL, compare_runs, first_divergence, metric_differences
+from .consistency import unfired_guards
 from .document import analyze_document, compare_documents, load_run_document
 from .field import (
     breakoff,
@@ -42,6 +43,7 @@ from .phases import (
 )
 
 __all__ = [
+    "unfired_guards",
     "analyze_document",
     "compare_documents",
     "first_divergence",
