@@ -55,7 +55,7 @@ def unfired_guards(result: Result, guard_tol: float) -> list[str]:
             break
         if not visit.duration > 0:
             continue
-        for label, test in checks.get(visit.mode, ()):
+        for label, test in checks.get(str(visit.mode), []):
             if label not in found:
                 said = test(visit.t_start, visit.x_start)
                 if said:
