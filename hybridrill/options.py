@@ -12,6 +12,7 @@ from .errors import ModelError
 __all__ = [
     "BACKENDS",
     "COMPILED_METHODS",
+    "MAX_GUARD_TOL",
     "MAX_STEPS",
     "UNBOUNDED",
     "METHODS",
@@ -33,6 +34,9 @@ MAX_STEPS = 10**9
 """The most steps a run's span may need at its smallest allowed step: ``(t_end - t_start) /
 max_step`` (the event-driven solver) or ``/ dt`` (the time-stepping one). A run beyond it
 would not end in a lifetime (and would fill memory first): refused before it starts."""
+MAX_GUARD_TOL = 0.01
+"""The largest ``guard_tol``: a guard is on its surface within ``guard_tol`` of its size, so
+that one beyond it would hold every guard on its surface at once."""
 UNBOUNDED = ("max_step", "max_wall_s", "max_record_mb")
 """The settings that may be ``inf`` (no bound)."""
 SOLVERS = ("events", "stepping")
@@ -63,7 +67,8 @@ class SimulationOptions:
         Largest number of edges taken at one instant.
     guard_tol : float
         Relative zero tolerance of guards and surfaces: a function ``g`` whose terms have total
-        size ``m`` is on its surface when ``|g| <= guard_tol * (1 + m)``.
+        size ``m`` is on its surface when ``|g| <= guard_tol * (1 + m)``; at most
+        :data:`MAX_GUARD_TOL`.
     dense : bool
         Keep the dense output (the trajectory callable at any time). Without it the result
         keeps the solver's steps, the mode trace and the final state.
@@ -130,6 +135,12 @@ class SimulationOptions:
                 raise ModelError(f"expected a positive number, got {value!r}", (name,))
             if name not in UNBOUNDED and not math.isfinite(value):
                 raise ModelError(f"expected a finite number, got {value!r}", (name,))
+        if self.guard_tol > MAX_GUARD_TOL:  # beyond it every guard would be on its surface
+            raise ModelError(
+                f"expected a relative tolerance of at most {MAX_GUARD_TOL:g}, got "
+                f"{self.guard_tol!r} (the default is 1e-10)",
+                ("guard_tol",),
+            )
         for name in ("max_events", "rate_window", "max_cascade"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:

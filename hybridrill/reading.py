@@ -9,7 +9,7 @@ import stat
 
 from .errors import ModelFileError
 
-__all__ = ["MAX_MODEL_BYTES", "MAX_DOCUMENT_BYTES", "read_limited"]
+__all__ = ["MAX_MODEL_BYTES", "MAX_DOCUMENT_BYTES", "private_dir", "read_limited"]
 
 MAX_MODEL_BYTES = 16 << 20
 """The largest model file read (16 MiB): the largest example is some 10 KB."""
@@ -72,3 +72,34 @@ def read_limited(path: str | os.PathLike, limit: int, what: str) -> bytes:
         raise ModelFileError(f"cannot read {what}: {exc.strerror or exc}", (), name) from None
     refuse(stat.S_IFREG, len(data))  # grown since it was measured
     return data
+
+
+def private_dir(path: str | os.PathLike) -> bool:
+    """Whether the directory ``path`` is this user's own: owned by them and writable by no one
+    else (one of theirs that the group or others may write is made so). A cache of compiled
+    code is imported from: one that another user may write is not trusted.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An existing directory (links followed).
+
+    Returns
+    -------
+    bool
+        Always true where the system has no user ids.
+    """
+    if not hasattr(os, "getuid"):
+        return True
+    try:
+        status = os.stat(path)
+    except OSError:
+        return False
+    if not stat.S_ISDIR(status.st_mode) or status.st_uid != os.getuid():
+        return False
+    if status.st_mode & 0o022:
+        try:
+            os.chmod(path, stat.S_IMODE(status.st_mode) & ~0o022)
+        except OSError:
+            return False
+    return True

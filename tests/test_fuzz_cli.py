@@ -546,3 +546,34 @@ def test_numpy_numba_and_sympy_warnings_are_translated(capsys, monkeypatch):
     assert "not a number (NaN, from an invalid divide" in lines[1]
     assert "could not be kept in the cache" in lines[2]
     assert lines[3].endswith("sympy warned while running: old") or "sympy warned" in lines[3]
+
+
+def test_a_kernel_cache_another_user_may_write_is_not_used(tmp_path, monkeypatch, capsys):
+    import hybridrill.kernels.cache as cache
+
+    monkeypatch.setenv("HYBRIDRILL_CACHE", str(tmp_path / "shared"))
+    monkeypatch.setattr(cache, "_UNTRUSTED", [])
+    monkeypatch.setattr(cache, "_TEMPORARY", [])
+    (tmp_path / "shared" / "kernels").mkdir(parents=True)
+    os.chmod(tmp_path / "shared", 0o777)
+    assert cache.kernel_dir() == tmp_path / "shared" / "kernels"  # one's own: made private
+    assert not os.stat(tmp_path / "shared").st_mode & 0o022
+    other = os.getuid() + 1
+    monkeypatch.setattr(hybridrill.reading.os, "getuid", lambda: other)  # another user's
+    first, second = cache.kernel_dir(), cache.kernel_dir()
+    assert first == second and not str(first).startswith(str(tmp_path))
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "is not this user's own (another user may write it)" in err[0]
+
+
+def test_guard_tol_has_an_upper_bound(tmp_path, capsys):
+    path = tmp_path / "m.toml"
+    path.write_text(
+        open(THERMOSTAT).read().replace("t_end = 60.0", "t_end = 60.0\nguard_tol = 1e300")
+    )
+    refused(
+        capsys,
+        f"{path}: simulation.guard_tol: expected a relative tolerance of at most 0.01",
+        "check",
+        path,
+    )

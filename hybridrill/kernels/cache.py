@@ -26,6 +26,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..automaton import HybridAutomaton
+from ..reading import private_dir
 
 __all__ = [
     "Kernel",
@@ -57,18 +58,39 @@ generator never loads an old kernel."""
 
 def kernel_dir() -> pathlib.Path:
     """The kernel cache directory (a private temporary one if the usual one is not
-    writable)."""
+    writable, or not this user's own: its kernels are imported)."""
     base = os.environ.get("HYBRIDRILL_CACHE")
-    path = pathlib.Path(base) if base else pathlib.Path.home() / ".cache" / "hybridrill"
-    path = path / "kernels"
+    root = pathlib.Path(base) if base else pathlib.Path.home() / ".cache" / "hybridrill"
+    path = root / "kernels"
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".probe{os.getpid()}"
         probe.write_text("")
         probe.unlink()
     except OSError:
-        path = pathlib.Path(tempfile.mkdtemp(prefix="hybridrill-kernels-"))
+        return _private_temporary()
+    if not (private_dir(root) and private_dir(path)):
+        if not _UNTRUSTED:
+            _UNTRUSTED.append(path)
+            print(
+                f"hybridrill: warning: the cache {root} is not this user's own (another user "
+                "may write it): its compiled code is not used; kernels are compiled into a "
+                "private temporary directory instead",
+                file=sys.stderr,
+            )
+        return _private_temporary()
     return path
+
+
+_UNTRUSTED: list[pathlib.Path] = []
+_TEMPORARY: list[pathlib.Path] = []
+
+
+def _private_temporary() -> pathlib.Path:
+    """One private temporary kernel directory per process."""
+    if not _TEMPORARY:
+        _TEMPORARY.append(pathlib.Path(tempfile.mkdtemp(prefix="hybridrill-kernels-")))
+    return _TEMPORARY[0]
 
 
 @contextmanager
