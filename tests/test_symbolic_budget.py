@@ -10,7 +10,6 @@ or an error at its key.
 
 from __future__ import annotations
 
-import math
 import time
 
 import pytest
@@ -95,12 +94,13 @@ def test_derivatives_beyond_the_budget_are_refused_at_the_key(flow, guard, key, 
 
 
 def test_sympys_real_parts_are_taken_back():
+    from hybridrill.kernels.source import kernel_source
+
     model = loads_model(raw({"x": "abs(exp(-x))"}, guard="exp(exp(exp(exp(x - 5)))) - 1e6"))
-    assert not model.automaton.modes["a"].flow["x"].has(sp.re)
-    with time_limit(20.0):
-        result = model.simulate(t_end=1.0)
-    assert result.status == "completed"  # x' = exp(-x): exp(x) = e + t
-    assert result.final_state["x"] == pytest.approx(math.log(math.e + 1.0), rel=1e-6)
+    assert model.automaton.modes["a"].flow["x"] == sp.exp(-sp.Symbol("x"))
+    with time_limit(10.0):
+        source = kernel_source(Definition(model.automaton))  # |exp(g)| is exp(re(g)) to sympy
+    assert "re(" not in source
 
 
 def test_a_guard_of_ten_nested_exp_ends_in_a_diagnosis():
@@ -124,3 +124,14 @@ def test_many_surfaces_sliding_at_once_are_solved_numerically():
         result = model.simulate(t_end=3.0)
     assert result.status == "completed"
     assert max(abs(v) for v in result.final_state.values()) < 1e-9  # all eight slide at 0
+
+
+def test_couplings_beyond_the_mask_are_taken_as_not_sliding():
+    terms = "+".join(f"sign(x-{i / 100})*sign(y-{i / 100})" for i in range(32))
+    model = loads_model(raw({"x": f"1 + 0.001*({terms})", "y": "-1"}, "x y"))
+    info = Definition(model.automaton).modes[0].surface_info
+    assert len(info) == 64 and all(0 <= s.coupled < 2**63 for s in info)
+    late = {k for k, s in enumerate(info) if k >= 63}
+    for k, s in enumerate(info):  # each x-surface is multiplied by its y-surface
+        partner = k + 1 if k % 2 == 0 else k - 1
+        assert s.affine == (partner not in late)

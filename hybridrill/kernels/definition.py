@@ -109,6 +109,12 @@ class SurfaceInfo:
     local: bool
 
 
+COUPLED_BITS = 63
+"""The surfaces of a mode a coupling mask (:attr:`SurfaceInfo.coupled`, a signed 64-bit integer)
+can name: a surface multiplied by the branch of a later one is taken as not affine (it does not
+slide; the state stops with a diagnosis if it would)."""
+
+
 class ModeExpressions:
     """The expressions of one mode of a definition, as its kernel evaluates them.
 
@@ -217,7 +223,10 @@ class ModeExpressions:
                 slope = sp.diff(e, branch)
                 for k, other in enumerate(self.branches):
                     if k != i and slope.has(other):
-                        coupled |= 1 << k
+                        if k >= COUPLED_BITS:  # not in the mask: then it does not slide
+                            affine = False
+                        else:
+                            coupled |= 1 << k
             dynamic = bool(surface.expr.free_symbols & varying)
             local = not surface.expr.free_symbols & set(d.u)
             info.append(SurfaceInfo(surface.origin, dynamic, affine, coupled, local))
