@@ -513,7 +513,7 @@ def test_a_library_warning_is_one_line_of_hybridrills_words_once(capsys):
     ]  # one line, though every segment's solver warned
 
 
-def test_numpy_numba_and_sympy_warnings_are_translated(capsys, monkeypatch):
+def test_numpy_and_numba_warnings_are_translated_and_deprecations_dropped(capsys, monkeypatch):
     import warnings
 
     import numpy as np
@@ -529,23 +529,20 @@ def test_numpy_numba_and_sympy_warnings_are_translated(capsys, monkeypatch):
             np.float64(1e308) * np.float64(10.0)
             np.array([0.0]) / np.array([0.0])
             warnings.warn("Cannot cache compiled function 'kernel'", NumbaWarning, stacklevel=2)
-            warnings.warn(
-                SymPyDeprecationWarning(
-                    "old", deprecated_since_version="1.0", active_deprecations_target="x"
-                ),
-                stacklevel=2,
+            deprecated = SymPyDeprecationWarning(
+                "old", deprecated_since_version="1.0", active_deprecations_target="x"
             )
+            warnings.warn(deprecated, stacklevel=2)
         return measure(*args, **kwargs)
 
     monkeypatch.setattr(hybridrill.cli, "model_metrics", noisy)
     code, out, err = run(capsys, "run", THERMOSTAT)
     lines = [line for line in err.splitlines() if "compiling" not in line]
-    assert code == 0 and len(lines) == 4 and "Traceback" not in err, err
+    assert code == 0 and len(lines) == 3 and "Traceback" not in err, err
     assert all(line.startswith(f"hybridrill: warning: {THERMOSTAT}: ") for line in lines)
     assert "passed the largest float (overflow in scalar multiply)" in lines[0]
     assert "not a number (NaN, from an invalid divide" in lines[1]
-    assert "could not be kept in the cache" in lines[2]
-    assert lines[3].endswith("sympy warned while running: old") or "sympy warned" in lines[3]
+    assert "could not be kept in the cache" in lines[2]  # (sympy's deprecation: not said)
 
 
 def test_a_kernel_cache_another_user_may_write_is_not_used(tmp_path, monkeypatch, capsys):

@@ -6,7 +6,8 @@ of `rtol` is too small``). At the command line :func:`translated` takes them ove
 once, as one line on standard error that names the model file, what hybridrill was doing and
 what to do (``hybridrill: warning: m.toml: rtol is below what the solver can reach (it ran with
 rtol = 2.22e-14); give --rtol or [simulation] rtol of 1e-13 or more``). hybridrill's own
-warnings pass through as ``hybridrill: warning: ...``.
+warnings pass through as ``hybridrill: warning: ...``; deprecations (meant for the authors of
+code, not for its users) are not said.
 """
 
 from __future__ import annotations
@@ -149,6 +150,8 @@ def translated(where: str, say: Callable[[str], None]) -> Iterator[None]:
     said: set[str] = set()
 
     def show(message, category, filename, lineno, file=None, line=None) -> None:
+        if issubclass(category, _DEVELOPERS):  # for the authors of code, not its users
+            return
         text = translate(str(message), category, str(filename))
         if text in said:
             return
@@ -156,6 +159,11 @@ def translated(where: str, say: Callable[[str], None]) -> Iterator[None]:
         say(f"hybridrill: warning: {where}: {text}" if where else f"hybridrill: warning: {text}")
 
     with warnings.catch_warnings():
-        warnings.simplefilter("always")  # every one reaches show, which says each once
+        warnings.simplefilter("default")  # once per place; show says each text once
         warnings.showwarning = show
         yield
+
+
+_DEVELOPERS = (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning)
+"""Warnings meant for the authors of the code that raised them (a library's deprecations): not
+said to the user of the command line."""
