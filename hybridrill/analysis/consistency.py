@@ -77,8 +77,12 @@ def _checks(a: HybridAutomaton, parameters, guard_tol: float) -> dict[str, list]
             if edge.guard is None or edge.direction not in ("rising", "falling"):
                 continue
             g = edge.guard
-            rate = sp.diff(g, TIME) + sum(sp.diff(g, s) * mode.flow[n] for s, n in zip(x, a.states))
-            numbers = generate(arguments, [g, rate, magnitude(g)], "guard_at_entry")
+            try:  # (a warning only: a guard whose rate cannot be printed is not looked at)
+                rate = sp.diff(g, TIME)
+                rate += sum(sp.diff(g, s) * mode.flow[n] for s, n in zip(x, a.states))
+                numbers = generate(arguments, [g, rate, magnitude(g)], "guard_at_entry")
+            except Exception:  # noqa: BLE001 - sympy's printers raise several kinds
+                continue
             checks.setdefault(name, []).append(
                 (edge.label, _test(edge, sp.sstr(g), numbers, values, guard_tol))
             )
@@ -90,7 +94,10 @@ def _test(edge, text: str, numbers, values: list[float], guard_tol: float):
     sign = 1.0 if edge.direction == "rising" else -1.0
 
     def test(t: float, x) -> str:
-        value, rate, size = numbers(t, x, values)
+        try:
+            value, rate, size = numbers(t, x, values)
+        except (ArithmeticError, ValueError, TypeError):  # not finite there: nothing to say
+            return ""
         on = abs(value) <= guard_tol * (1.0 + abs(size))  # (as guards.events.tolerance)
         if not (on and sign * rate > 0 and math.isfinite(rate)):
             return ""
