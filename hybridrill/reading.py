@@ -5,11 +5,20 @@ model-file loader and the analysis of saved runs both use it."""
 from __future__ import annotations
 
 import os
+import pathlib
 import stat
+import sys
+import tempfile
 
 from .errors import ModelFileError
 
-__all__ = ["MAX_MODEL_BYTES", "MAX_DOCUMENT_BYTES", "private_dir", "read_limited"]
+__all__ = [
+    "MAX_MODEL_BYTES",
+    "MAX_DOCUMENT_BYTES",
+    "private_dir",
+    "read_limited",
+    "trusted_cache",
+]
 
 MAX_MODEL_BYTES = 16 << 20
 """The largest model file read (16 MiB): the largest example is some 10 KB."""
@@ -103,3 +112,42 @@ def private_dir(path: str | os.PathLike) -> bool:
         except OSError:
             return False
     return True
+
+
+_TRUSTED: dict[pathlib.Path, pathlib.Path] = {}
+
+
+def trusted_cache(path: str | os.PathLike) -> pathlib.Path:
+    """The cache directory ``path`` (made if need be) where it is this user's own
+    (:func:`private_dir`), else a private temporary directory for this process, said once on
+    standard error: compiled code is loaded from a cache (numba's index, the kernels' modules),
+    so one that another user may write is not used.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``, or the temporary directory (the same for every later call with ``path``).
+    """
+    path = pathlib.Path(path)
+    found = _TRUSTED.get(path)
+    if found is not None:
+        return found
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:  # one that cannot be made: where it is written says so
+        found = path
+    else:
+        found = path if private_dir(path) else None
+    if found is None:
+        found = pathlib.Path(tempfile.mkdtemp(prefix="hybridrill-cache-"))
+        print(
+            f"hybridrill: warning: the cache {path} is not this user's own (another user may "
+            f"write it): the compiled code in it is not used; compiling into {found} instead",
+            file=sys.stderr,
+        )
+    _TRUSTED[path] = found
+    return found

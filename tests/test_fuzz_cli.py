@@ -545,22 +545,23 @@ def test_numpy_and_numba_warnings_are_translated_and_deprecations_dropped(capsys
     assert "could not be kept in the cache" in lines[2]  # (sympy's deprecation: not said)
 
 
-def test_a_kernel_cache_another_user_may_write_is_not_used(tmp_path, monkeypatch, capsys):
+def test_a_cache_another_user_may_write_is_not_used(tmp_path, monkeypatch, capsys):
     import hybridrill.kernels.cache as cache
 
     monkeypatch.setenv("HYBRIDRILL_CACHE", str(tmp_path / "shared"))
-    monkeypatch.setattr(cache, "_UNTRUSTED", [])
+    monkeypatch.setattr(hybridrill.reading, "_TRUSTED", {})
     monkeypatch.setattr(cache, "_TEMPORARY", [])
-    (tmp_path / "shared" / "kernels").mkdir(parents=True)
+    (tmp_path / "shared").mkdir()
     os.chmod(tmp_path / "shared", 0o777)
     assert cache.kernel_dir() == tmp_path / "shared" / "kernels"  # one's own: made private
     assert not os.stat(tmp_path / "shared").st_mode & 0o022
+    monkeypatch.setattr(hybridrill.reading, "_TRUSTED", {})
     other = os.getuid() + 1
     monkeypatch.setattr(hybridrill.reading.os, "getuid", lambda: other)  # another user's
     first, second = cache.kernel_dir(), cache.kernel_dir()
     assert first == second and not str(first).startswith(str(tmp_path))
-    err = capsys.readouterr().err.splitlines()
-    assert len(err) == 1 and "is not this user's own (another user may write it)" in err[0]
+    err = capsys.readouterr().err.splitlines()  # (the temporary one is "another's" too here)
+    assert f"the cache {tmp_path / 'shared'} is not this user's own (another user may" in err[0]
 
 
 def test_guard_tol_has_an_upper_bound(tmp_path, capsys):

@@ -22,6 +22,8 @@ import pathlib
 import numba
 from numba.core import caching
 
+from ..reading import trusted_cache
+
 __all__ = ["jit", "hot", "SOURCE_HASH", "cache_root", "engine_cache_dir", "EngineLocator"]
 
 PACKAGE = pathlib.Path(__file__).resolve().parent.parent
@@ -44,9 +46,12 @@ SOURCE_HASH = _source_hash()
 
 
 def cache_root() -> pathlib.Path:
-    """``$HYBRIDRILL_CACHE``, or ``~/.cache/hybridrill``."""
+    """``$HYBRIDRILL_CACHE``, or ``~/.cache/hybridrill``; a private temporary directory if it
+    is not this user's own (:func:`hybridrill.reading.trusted_cache`)."""
     base = os.environ.get("HYBRIDRILL_CACHE")
-    return pathlib.Path(base) if base else pathlib.Path.home() / ".cache" / "hybridrill"
+    return trusted_cache(
+        pathlib.Path(base) if base else pathlib.Path.home() / ".cache" / "hybridrill"
+    )
 
 
 def engine_cache_dir() -> pathlib.Path:

@@ -26,7 +26,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..automaton import HybridAutomaton
-from ..reading import private_dir
+from ..reading import trusted_cache
 
 __all__ = [
     "Kernel",
@@ -58,10 +58,10 @@ generator never loads an old kernel."""
 
 def kernel_dir() -> pathlib.Path:
     """The kernel cache directory (a private temporary one if the usual one is not
-    writable, or not this user's own: its kernels are imported)."""
+    writable, or not this user's own: its kernels are imported, :func:`trusted_cache`)."""
     base = os.environ.get("HYBRIDRILL_CACHE")
     root = pathlib.Path(base) if base else pathlib.Path.home() / ".cache" / "hybridrill"
-    path = root / "kernels"
+    path = trusted_cache(trusted_cache(root) / "kernels")
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".probe{os.getpid()}"
@@ -69,20 +69,9 @@ def kernel_dir() -> pathlib.Path:
         probe.unlink()
     except OSError:
         return _private_temporary()
-    if not (private_dir(root) and private_dir(path)):
-        if not _UNTRUSTED:
-            _UNTRUSTED.append(path)
-            print(
-                f"hybridrill: warning: the cache {root} is not this user's own (another user "
-                "may write it): its compiled code is not used; kernels are compiled into a "
-                "private temporary directory instead",
-                file=sys.stderr,
-            )
-        return _private_temporary()
     return path
 
 
-_UNTRUSTED: list[pathlib.Path] = []
 _TEMPORARY: list[pathlib.Path] = []
 
 
