@@ -18,10 +18,10 @@
     hybridrill --version
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
-early (Zeno behaviour, chattering, solver failure, ``max_wall_s``; what was computed is still
-printed/written), 130 Ctrl-C (``SIGINT``) and 143 ``SIGTERM`` (one line on standard error; a run
-stops at its next safe point and what it computed is printed/written as for a stopped run; a
-sweep keeps the rows written).
+early (Zeno behaviour, chattering, solver failure, ``max_wall_s``, ``max_record_mb``; what was
+computed is still printed/written), 130 Ctrl-C (``SIGINT``) and 143 ``SIGTERM`` (one line on
+standard error; a run stops at its next safe point and what it computed is printed/written as
+for a stopped run; a sweep keeps the rows written).
 Errors are printed as one line on standard error that begins ``hybridrill: error:`` (argparse's
 own included), without a traceback; the arguments are checked before any work starts. A bare
 ``hybridrill`` prints the usage and the commands on standard error and exits 2.
