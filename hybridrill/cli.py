@@ -14,6 +14,7 @@
     hybridrill sweep MODEL.toml --grid NAME=A:B:N [--grid ...] [--set NAME=VALUE]... [--t-end T]
                      [--window T0:T1] [--jobs N] [--scheduler ADDRESS]
                      [--backend scipy|compiled] --out results.csv [--plot map.png]
+                     [--metric COLUMN] [--against OTHER.csv]
     hybridrill reproduce [navarro2004|aarsnes2018] [--out DIR]
     hybridrill --version
 
@@ -30,11 +31,13 @@ own included), without a traceback; the arguments are checked before any work st
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
 import signal
 import sys
+import warnings
 from collections.abc import Sequence
 from importlib import metadata
 from typing import cast
@@ -43,6 +46,7 @@ from . import interrupts
 from .analysis import (
     DIVERGENCE_RTOL,
     Recorder,
+    RunWarning,
     analyze_document,
     compare_documents,
     load_run_document,
@@ -272,6 +276,19 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="a dask.distributed scheduler")
     sweep.add_argument("--out", required=True, help="the results CSV (resumed if it exists)")
     sweep.add_argument("--plot", metavar="PNG", help="draw the stability map of the results")
+    sweep.add_argument(
+        "--metric",
+        metavar="COLUMN",
+        help="with --plot: the metric of the map's second panel (default stick_fraction, if "
+        "the results have it; 'none': no second panel), or the metric --against compares",
+    )
+    sweep.add_argument(
+        "--against",
+        metavar="CSV",
+        help="with --plot: draw the difference map of the results (--out) against another "
+        "sweep's over the same grid (a controller off against on): where the class changes, "
+        "and the change of --metric",
+    )
     sweep.set_defaults(handler=_sweep)
 
     reproduce = commands.add_parser(
@@ -399,19 +416,20 @@ def _report(args, model, parameters, t_end, recorder) -> int:
     code = EXIT_OK
     progress = _Progress(model.name, t_end)
     try:
-        result = model.simulate(
-            parameters=parameters,
-            t_end=args.t_end,
-            rtol=args.rtol,
-            atol=args.atol,
-            method=args.method,
-            backend=args.backend,
-            solver=args.solver,
-            dt=args.step,
-            dense=False if args.no_trajectory else None,
-            observe=recorder,
-            progress=progress,
-        )
+        with _notes_on_stderr():
+            result = model.simulate(
+                parameters=parameters,
+                t_end=args.t_end,
+                rtol=args.rtol,
+                atol=args.atol,
+                method=args.method,
+                backend=args.backend,
+                solver=args.solver,
+                dt=args.step,
+                dense=False if args.no_trajectory else None,
+                observe=recorder,
+                progress=progress,
+            )
     except Interrupted as stop:  # what was computed is still printed/written
         result, code = stop.result, interrupts.exit_code(stop)
     except SimulationStopped as stop:
@@ -438,6 +456,23 @@ def _report(args, model, parameters, t_end, recorder) -> int:
     elif result.status == Interrupted.status:
         _print(f"hybridrill: {result.message}", file=sys.stderr)
     return code
+
+
+@contextlib.contextmanager
+def _notes_on_stderr():
+    """Around a run: its notes (:func:`~hybridrill.analysis.run_notes`, a controller saturated
+    for the whole run, a set-point never reached) printed on standard error as
+    ``hybridrill: warning: ...`` lines, in place of Python's warnings."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RunWarning)
+        yield
+    for warning in caught:
+        if issubclass(warning.category, RunWarning):
+            _print(f"hybridrill: warning: {warning.message}", file=sys.stderr)
+        else:  # not ours: as Python would have shown it
+            warnings.showwarning(
+                warning.message, warning.category, warning.filename, warning.lineno
+            )
 
 
 class _Progress:
@@ -607,7 +642,10 @@ def _plot(args) -> int:
     model = _load(args)
     code = EXIT_OK
     try:
-        result = model.simulate(parameters=_parameters(model, args.assignments), t_end=args.t_end)
+        with _notes_on_stderr():
+            result = model.simulate(
+                parameters=_parameters(model, args.assignments), t_end=args.t_end
+            )
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
         _print(
@@ -650,6 +688,8 @@ def _sweep(args) -> int:
             file=sys.stderr,
         )
         args.jobs = processors
+    if (args.against or args.metric) and not args.plot:
+        raise ModelError("--against and --metric go with --plot")
     if args.plot:
         from .plotting import check_picture_path
 
@@ -692,15 +732,33 @@ def _sweep(args) -> int:
         return interrupts.exit_code(exc)
     _print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
     if args.plot:
-        from .plotting import stability_map
-
-        try:
-            with naming(args.plot):
-                stability_map(args.out, args.plot, model=model, parameters=sweep.fixed)
-        except ValueError as exc:
-            raise ModelError(f"--plot: {exc}") from None
-        _print(f"wrote {args.plot}")
+        _sweep_map(args, model, sweep.fixed)
     return EXIT_OK
+
+
+def _sweep_map(args, model, fixed) -> None:
+    """``sweep --plot``: the stability map (with ``--metric``'s panel), or with ``--against``
+    the difference map."""
+    from .plotting_map import difference_map, read_grid, stability_map
+
+    try:
+        with naming(args.plot):
+            if args.against:
+                with naming(args.against):
+                    labels = (os.path.basename(args.against), os.path.basename(args.out))
+                    counts = difference_map(args.against, args.out, args.plot,
+                                            metric=args.metric or "stick_fraction", labels=labels,
+                                            model=model, parameters=fixed)  # fmt: skip
+                _print(f"{counts['changed']} of {counts['points']} points changed class")
+            else:
+                metric = args.metric or "stick_fraction"
+                columns = next(iter(read_grid(args.out).rows.values()), {})
+                if metric == "none" or (args.metric is None and metric not in columns):
+                    metric = None
+                stability_map(args.out, args.plot, model=model, parameters=fixed, metric=metric)
+    except ValueError as exc:
+        raise ModelError(f"--plot: {exc}") from None
+    _print(f"wrote {args.plot}")
 
 
 def _reproduce(args) -> int:

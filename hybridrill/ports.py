@@ -12,13 +12,26 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+import sympy as sp
+
 from .automaton import HybridAutomaton
 from .errors import ModelError
 
-__all__ = ["PORT_KINDS", "Port", "Subsystem"]
+__all__ = ["PORT_KINDS", "KIND_UNITS", "Port", "Subsystem"]
 
 PORT_KINDS = ("torque", "angle", "speed", "force", "dimensionless")
 """The physical kinds a port may carry."""
+
+KIND_UNITS: Mapping[str, str] = {
+    "torque": "N m",
+    "angle": "rad",
+    "speed": "rad/s",
+    "force": "N",
+    "dimensionless": "1",
+}
+"""The unit of each port kind: the one place the library's units are written (rotation in
+radians, never revolutions; see docs/units.md). A state that a port gives out as it is (a
+``speed`` output ``omega``) has its port's unit."""
 
 
 @dataclass(frozen=True)
@@ -87,11 +100,20 @@ class Subsystem:
     type_name : str
         The component type (``"bit"``, ``"pid"``), for listings and model files.
     description : str, optional
+    units : mapping of str to str, optional
+        Units of states and parameters that no port says (``{"Omega": "rad/s"}``; a state
+        given out by a port has its port's unit, :data:`KIND_UNITS`).
+    reference : (str, str), optional
+        For a controller: the parameter that is its set-point and the input that it drives
+        towards it (``("Omega", "speed")``), for the notes on a run
+        (:func:`hybridrill.analysis.run_notes`).
 
     Raises
     ------
     ModelError
-        If the ports and the automaton's inputs and outputs differ.
+        If the ports and the automaton's inputs and outputs differ, ``units`` names something
+        that is neither a state nor a parameter, or ``reference`` is not a parameter and an
+        input.
     """
 
     def __init__(
@@ -101,10 +123,28 @@ class Subsystem:
         *,
         type_name: str,
         description: str = "",
+        units: Mapping[str, str] | None = None,
+        reference: tuple[str, str] | None = None,
     ):
         self.automaton = automaton
         self.type_name = type_name
         self.description = description
+        self.units: Mapping[str, str] = dict(units or {})
+        unknown = set(self.units) - {*automaton.states, *automaton.parameters}
+        if unknown:
+            raise ModelError(
+                f"subsystem {type_name!r}: units of {', '.join(sorted(unknown))}, which are "
+                "neither states nor parameters",
+                ("units",),
+            )
+        self.reference = reference
+        if reference is not None and (
+            reference[0] not in automaton.parameters or reference[1] not in automaton.inputs
+        ):
+            raise ModelError(
+                f"subsystem {type_name!r}: reference {reference!r} is not (a parameter, an input)",
+                ("reference",),
+            )
         self.inputs: Mapping[str, Port] = {p.name: p for p in ports if p.direction == "input"}
         self.outputs: Mapping[str, Port] = {p.name: p for p in ports if p.direction == "output"}
         for kind, declared, actual in (
@@ -120,6 +160,23 @@ class Subsystem:
                     f"{', '.join(extra) or '-'})",
                     ("ports",),
                 )
+
+    def state_ports(self) -> dict[str, Port]:
+        """The states that an output port gives out as they are (``speed = omega``), with the
+        port."""
+        found: dict[str, Port] = {}
+        a = self.automaton
+        for given in (a.outputs, *(mode.outputs for mode in a.modes.values())):
+            for output, expr in given.items():
+                if isinstance(expr, sp.Symbol) and expr.name in a.states:
+                    found.setdefault(expr.name, self.outputs[output])
+        return found
+
+    def state_units(self) -> dict[str, str]:
+        """The unit of every state and parameter that has one: from :attr:`units`, else from
+        the kind of the port that gives the state out (:meth:`state_ports`)."""
+        found = {state: KIND_UNITS[port.kind] for state, port in self.state_ports().items()}
+        return {**found, **self.units}
 
     def feedthrough(self) -> dict[str, set[str]]:
         """For each output, the inputs it depends on directly (in any mode)."""

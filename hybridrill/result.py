@@ -196,6 +196,13 @@ class Trajectory:
         """The end time of each segment."""
         return self.times[self._stops - 1]
 
+    @property
+    def segment_rows(self) -> np.ndarray:
+        """The index of each segment's first point and of its first interpolant (0 without
+        dense output), shape ``(len(self), 2)``."""
+        first = self._iv_start if self.interpolants is not None else np.zeros_like(self._starts)
+        return np.stack([self._starts, first], axis=1)
+
     def segment_end_state(self, k: int) -> np.ndarray:
         """The state at the end of segment ``k``."""
         return self.points[self._stops[k] - 1]
@@ -319,6 +326,10 @@ class Result:
     counters : Counters
     timing : dict
         ``compile_s`` (kernels compiled during this run) and ``simulate_s`` (the rest).
+    notes : list of str
+        What the run suggests is not what the model meant (a controller saturated for the whole
+        run, a reference speed never reached; :func:`hybridrill.analysis.run_notes`), added by
+        :meth:`hybridrill.Model.simulate`.
     """
 
     automaton: Automaton
@@ -334,6 +345,7 @@ class Result:
     final_mode: Hashable
     counters: Counters = field(default_factory=Counters)
     timing: Mapping[str, float] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
 
     @property
     def states(self) -> tuple[str, ...]:

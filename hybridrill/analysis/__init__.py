@@ -4,11 +4,16 @@
   mode, dwell statistics, the transition-count matrix, stick onsets and their period; works on a
   run's :class:`~hybridrill.trace.ModeTrace` or on the segments of a ``--json`` document.
 * :mod:`~hybridrill.analysis.metrics`: drillstring stick-slip metrics over a time window, from
-  the bit's phases and the run's signals, and the classification of a run.
+  the bit's phases and the run's signals, and the classification of a run; many points run
+  and measured in compiled batches (``measure_points``).
+* :mod:`~hybridrill.analysis.meter`: what the metrics measure, and measuring a finished run
+  (the meter of :mod:`hybridrill.engine.measure`).
 * :mod:`~hybridrill.analysis.field`: a field string's metrics (surface torque, the bit's
   sticking, the break-off torque of the start-up, the fraction of the string stuck).
 * :mod:`~hybridrill.analysis.compare`: two runs side by side (a controller off against on).
 * :mod:`~hybridrill.analysis.document`: the same, for runs saved by ``hybridrill run --json``.
+* :mod:`~hybridrill.analysis.notes`: notes on a run that likely does not do what its model
+  meant (a controller saturated for the whole run, a set-point never reached).
 """
 
 from .compare import DIVERGENCE_RTOL, compare_runs, first_divergence, metric_differences
@@ -30,10 +35,12 @@ from .metrics import (
     classify,
     default_window,
     drillstring_metrics,
+    measure_points,
     model_metrics,
     return_map,
     stick_modes,
 )
+from .notes import RunWarning, run_notes
 from .phases import (
     Phase,
     component_phases,
@@ -44,6 +51,8 @@ from .phases import (
 
 __all__ = [
     "unfired_guards",
+    "RunWarning",
+    "run_notes",
     "analyze_document",
     "compare_documents",
     "first_divergence",
@@ -54,6 +63,7 @@ __all__ = [
     "PERIODIC_CV",
     "STEADY_SEVERITY",
     "Recorder",
+    "measure_points",
     "return_map",
     "stick_modes",
     "Phase",
