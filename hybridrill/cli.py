@@ -19,10 +19,10 @@
     hybridrill --version
 
 Exit codes: 0 success, 2 bad input (the message names the file and key), 3 a run that stopped
-early (Zeno behaviour, chattering, solver failure, ``max_wall_s``; what was computed is still
-printed/written), 130 Ctrl-C (``SIGINT``) and 143 ``SIGTERM`` (one line on standard error; a run
-stops at its next safe point and what it computed is printed/written as for a stopped run; a
-sweep keeps the rows written).
+early (Zeno behaviour, chattering, solver failure, ``max_wall_s``, ``max_record_mb``; what was
+computed is still printed/written), 130 Ctrl-C (``SIGINT``) and 143 ``SIGTERM`` (one line on
+standard error; a run stops at its next safe point and what it computed is printed/written as
+for a stopped run; a sweep keeps the rows written).
 Errors are printed as one line on standard error that begins ``hybridrill: error:`` (argparse's
 own included), without a traceback; the arguments are checked before any work starts. A bare
 ``hybridrill`` prints the usage and the commands on standard error and exits 2.
@@ -52,12 +52,14 @@ from .analysis import (
     load_run_document,
     model_metrics,
     stick_modes,
+    unfired_guards,
 )
 from .compose import Composition
 from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean, printable
 from .graph import PortGraph
 from .io.exports import FORMATS, export
 from .io.files import naming
+from .io.library_warnings import translated
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
 from .options import BACKENDS, METHODS, SOLVERS
@@ -321,8 +323,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_BAD_INPUT
+    where = str(getattr(args, "model", None) or "")
     try:
-        with interrupts.handled():
+        with interrupts.handled(), translated(where, lambda line: _print(line, file=sys.stderr)):
             return args.handler(args)
     except KeyboardInterrupt as exc:  # Ctrl-C or SIGTERM outside a run: one line, 130 or 143
         _print(f"hybridrill: interrupted ({_signal_name(exc)})", file=sys.stderr)
@@ -393,6 +396,23 @@ def _run(args) -> int:
     )
     if args.no_trajectory and stick_modes(model) is not None and not stepping:
         recorder = Recorder(model, parameters, args.t_end, args.window)
+    # a signal from here on stops the run at a safe point; one after the run's last safe point
+    # waits until what it computed is measured, printed and written (a second one does not)
+    with interrupts.checking():
+        code = _report(args, model, parameters, t_end, recorder)
+        signum = interrupts.clear()
+    if signum:
+        name = signal.Signals(signum).name
+        _print(
+            f"hybridrill: interrupted ({name}) after the run ended; its result is kept",
+            file=sys.stderr,
+        )
+        return 128 + signum
+    return code
+
+
+def _report(args, model, parameters, t_end, recorder) -> int:
+    """Run the model of ``args`` and print and write its result; the exit code."""
     code = EXIT_OK
     progress = _Progress(model.name, t_end)
     try:
@@ -415,6 +435,8 @@ def _run(args) -> int:
     except SimulationStopped as stop:
         result, code = stop.result, EXIT_STOPPED
     progress.done(result)
+    for line in unfired_guards(result, model.options().guard_tol):
+        _print(f"hybridrill: warning: {args.model}: {line}", file=sys.stderr)
     metrics = model_metrics(model, result, args.window, recorder)
     if args.csv:
         try:

@@ -360,6 +360,19 @@ def test_simulate_refuses_a_span_of_too_many_steps():
     assert caught.value.key == "dt"
 
 
+@pytest.mark.parametrize("backend", ["compiled", "scipy"])
+def test_a_run_past_its_record_budget_stops_and_keeps_it(backend):
+    """t_end = 1e300 with max_step = inf: no span check can bound it; its records do."""
+    from hybridrill import RecordLimitError
+
+    model = load_model(THERMOSTAT)
+    with time_limit(20), pytest.raises(RecordLimitError, match="max_record_mb = 2 MiB") as caught:
+        model.simulate(t_end=1e300, max_record_mb=2, backend=backend)
+    result = caught.value.result
+    assert result.status == "memory" and 0 < result.t_final < 1e300
+    assert result.trajectory.t[-1] == result.t_final  # kept up to the stop
+
+
 @pytest.fixture
 def no_open(monkeypatch):
     """Fail if a file is opened: a refusal must come from its status alone."""
@@ -488,3 +501,77 @@ def test_a_byte_order_mark_is_skipped(tmp_path, capsys):
     code, out, err = run(capsys, "check", model)
     assert code == 0, err
     assert "ok: model 'thermostat'" in out
+
+
+# -- library warnings in hybridrill's words -------------------------------------------------------
+def test_a_library_warning_is_one_line_of_hybridrills_words_once(capsys):
+    code, out, err = run(capsys, "run", THERMOSTAT, "--backend", "scipy", "--rtol", "1e-20")
+    lines = [line for line in err.splitlines() if "compiling" not in line]
+    assert code == 0 and lines == [
+        f"hybridrill: warning: {THERMOSTAT}: rtol is below what the solver can reach (it ran "
+        "with rtol = 2.22e-14); give --rtol or [simulation] rtol of 1e-13 or more"
+    ]  # one line, though every segment's solver warned
+
+
+def test_numpy_and_numba_warnings_are_translated_and_deprecations_dropped(capsys, monkeypatch):
+    import warnings
+
+    import numpy as np
+    from numba.core.errors import NumbaWarning
+    from sympy.utilities.exceptions import SymPyDeprecationWarning
+
+    import hybridrill.cli
+
+    measure = hybridrill.cli.model_metrics
+
+    def noisy(*args, **kwargs):
+        for _ in range(3):
+            np.float64(1e308) * np.float64(10.0)
+            np.array([0.0]) / np.array([0.0])
+            warnings.warn("Cannot cache compiled function 'kernel'", NumbaWarning, stacklevel=2)
+            deprecated = SymPyDeprecationWarning(
+                "old", deprecated_since_version="1.0", active_deprecations_target="x"
+            )
+            warnings.warn(deprecated, stacklevel=2)
+        return measure(*args, **kwargs)
+
+    monkeypatch.setattr(hybridrill.cli, "model_metrics", noisy)
+    code, out, err = run(capsys, "run", THERMOSTAT)
+    lines = [line for line in err.splitlines() if "compiling" not in line]
+    assert code == 0 and len(lines) == 3 and "Traceback" not in err, err
+    assert all(line.startswith(f"hybridrill: warning: {THERMOSTAT}: ") for line in lines)
+    assert "passed the largest float (overflow in scalar multiply)" in lines[0]
+    assert "not a number (NaN, from an invalid divide" in lines[1]
+    assert "could not be kept in the cache" in lines[2]  # (sympy's deprecation: not said)
+
+
+def test_a_cache_another_user_may_write_is_not_used(tmp_path, monkeypatch, capsys):
+    import hybridrill.kernels.cache as cache
+
+    monkeypatch.setenv("HYBRIDRILL_CACHE", str(tmp_path / "shared"))
+    monkeypatch.setattr(hybridrill.reading, "_TRUSTED", {})
+    monkeypatch.setattr(cache, "_TEMPORARY", [])
+    (tmp_path / "shared").mkdir()
+    os.chmod(tmp_path / "shared", 0o777)
+    assert cache.kernel_dir() == tmp_path / "shared" / "kernels"  # one's own: made private
+    assert not os.stat(tmp_path / "shared").st_mode & 0o022
+    monkeypatch.setattr(hybridrill.reading, "_TRUSTED", {})
+    other = os.getuid() + 1
+    monkeypatch.setattr(hybridrill.reading.os, "getuid", lambda: other)  # another user's
+    first, second = cache.kernel_dir(), cache.kernel_dir()
+    assert first == second and not str(first).startswith(str(tmp_path))
+    err = capsys.readouterr().err.splitlines()  # (the temporary one is "another's" too here)
+    assert f"the cache {tmp_path / 'shared'} is not this user's own (another user may" in err[0]
+
+
+def test_guard_tol_has_an_upper_bound(tmp_path, capsys):
+    path = tmp_path / "m.toml"
+    path.write_text(
+        open(THERMOSTAT).read().replace("t_end = 60.0", "t_end = 60.0\nguard_tol = 1e300")
+    )
+    refused(
+        capsys,
+        f"{path}: simulation.guard_tol: expected a relative tolerance of at most 0.01",
+        "check",
+        path,
+    )

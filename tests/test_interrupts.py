@@ -140,6 +140,62 @@ def test_run_stopped_by_a_signal_keeps_its_result(tmp_path, signum, backend, cod
     assert len(rows) > 2
 
 
+@pytest.mark.parametrize("signals", [1, 2])
+def test_a_signal_after_the_run_ended_keeps_its_result(tmp_path, capsys, monkeypatch, signals):
+    """The window after the run's last safe point: the result is still printed and written
+    (exit 130); a second signal stops the command at once."""
+    import hybridrill.cli
+
+    measure = hybridrill.cli.model_metrics
+
+    def late(*args, **kwargs):  # the run has ended: its report is being made
+        for _ in range(signals):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.01)  # (the handler runs at the next bytecode)
+        return measure(*args, **kwargs)
+
+    monkeypatch.setattr(hybridrill.cli, "model_metrics", late)
+    model = model_file(tmp_path, STIFF, "short.toml")
+    samples = tmp_path / "samples.csv"
+    with time_limit(60):
+        code = main(["run", str(model), "--t-end", "1", "--csv", str(samples), "--dt", "0.5"])
+    out, err = capsys.readouterr()
+    assert code == 130 and "Traceback" not in err
+    if signals == 1:
+        assert "model stiff: completed at t = 1" in out and samples.exists()
+        assert err.strip().endswith("interrupted (SIGINT) after the run ended; its result is kept")
+    else:
+        assert err.strip().endswith("hybridrill: interrupted (SIGINT)") and not samples.exists()
+
+
+def test_an_interrupted_sweep_leaves_no_work_on_its_dask_cluster(tmp_path):
+    """The batches not yet run are cancelled on the cluster, not left for its workers."""
+    distributed = pytest.importorskip("distributed")
+    from hybridrill.sweep import Sweep, parse_grid
+
+    model = model_file(tmp_path, LONG, "long.toml")
+    out = str(tmp_path / "r.csv")
+    sweep = Sweep(str(model), [parse_grid("w=1:2:16")], out, t_end=1000.0, batch_size=1)
+
+    def stop(done, total):
+        raise KeyboardInterrupt
+
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        (worker,) = cluster.workers.values()
+        with time_limit(120), pytest.raises(KeyboardInterrupt):
+            sweep.run(scheduler=cluster.scheduler_address, progress=stop)
+        stopped = time.monotonic()
+        while (
+            cluster.scheduler.tasks or worker.state.executing
+        ) and time.monotonic() < stopped + 20:
+            time.sleep(0.01)
+        assert not cluster.scheduler.tasks  # none left to run for the sweep
+        took = time.monotonic() - stopped  # the running point (some 1.6 s) stopped at once
+        assert not worker.state.executing and took < 0.5, took
+
+
 def children(pid: int) -> list[int]:
     """The child processes of ``pid`` (Linux's /proc)."""
     path = pathlib.Path(f"/proc/{pid}/task/{pid}/children")

@@ -17,6 +17,7 @@
 """
 
 from .compare import DIVERGENCE_RTOL, compare_runs, first_divergence, metric_differences
+from .consistency import unfired_guards
 from .document import analyze_document, compare_documents, load_run_document
 from .field import (
     breakoff,
@@ -49,6 +50,7 @@ from .phases import (
 )
 
 __all__ = [
+    "unfired_guards",
     "RunWarning",
     "run_notes",
     "analyze_document",

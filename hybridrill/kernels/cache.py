@@ -26,6 +26,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..automaton import HybridAutomaton
+from ..reading import trusted_cache
 
 __all__ = [
     "Kernel",
@@ -57,18 +58,28 @@ generator never loads an old kernel."""
 
 def kernel_dir() -> pathlib.Path:
     """The kernel cache directory (a private temporary one if the usual one is not
-    writable)."""
+    writable, or not this user's own: its kernels are imported, :func:`trusted_cache`)."""
     base = os.environ.get("HYBRIDRILL_CACHE")
-    path = pathlib.Path(base) if base else pathlib.Path.home() / ".cache" / "hybridrill"
-    path = path / "kernels"
+    root = pathlib.Path(base) if base else pathlib.Path.home() / ".cache" / "hybridrill"
+    path = trusted_cache(trusted_cache(root) / "kernels")
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".probe{os.getpid()}"
         probe.write_text("")
         probe.unlink()
     except OSError:
-        path = pathlib.Path(tempfile.mkdtemp(prefix="hybridrill-kernels-"))
+        return _private_temporary()
     return path
+
+
+_TEMPORARY: list[pathlib.Path] = []
+
+
+def _private_temporary() -> pathlib.Path:
+    """One private temporary kernel directory per process."""
+    if not _TEMPORARY:
+        _TEMPORARY.append(pathlib.Path(tempfile.mkdtemp(prefix="hybridrill-kernels-")))
+    return _TEMPORARY[0]
 
 
 @contextmanager
