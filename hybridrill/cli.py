@@ -141,7 +141,7 @@ def _with_model(
     parser: argparse.ArgumentParser, set_help: str = "override a parameter (repeatable)"
 ) -> argparse.ArgumentParser:
     """Add the model file, ``--set NAME=VALUE`` and ``--t-end`` to a subcommand."""
-    parser.add_argument("model", help="the model file (TOML)")
+    _with_file(parser)
     parser.add_argument(
         "--set",
         dest="assignments",
@@ -153,6 +153,25 @@ def _with_model(
     )
     parser.add_argument("--t-end", type=float, help="end time (default: the file's)")
     return parser
+
+
+def _with_file(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Add the model file and, for a SpaceEx model, ``--cfg`` and ``--initial``."""
+    parser.add_argument("model", help="the model file (TOML, or SpaceEx XML with --cfg)")
+    parser.add_argument("--cfg", metavar="CFG", help="the configuration of a SpaceEx model")
+    parser.add_argument(
+        "--initial",
+        default="centre",
+        metavar="POINT",
+        help="the point of a SpaceEx model's initial set: centre (default), corner:K or "
+        "random:SEED",
+    )
+    return parser
+
+
+def _read(args):
+    """The model of ``args.model`` (with ``--cfg`` and ``--initial`` for SpaceEx)."""
+    return load_model(args.model, cfg=args.cfg, point=args.initial)
 
 
 def _with_backend(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
@@ -210,12 +229,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.set_defaults(handler=_run)
 
-    check = commands.add_parser("check", help="validate a model file")
-    check.add_argument("model")
+    check = _with_file(commands.add_parser("check", help="validate a model file"))
     check.set_defaults(handler=_check)
 
-    show = commands.add_parser("show", help="print modes, flows, guards and resets")
-    show.add_argument("model")
+    show = _with_file(commands.add_parser("show", help="print modes, flows, guards and resets"))
     show.set_defaults(handler=_show)
 
     analyze = commands.add_parser(
@@ -234,8 +251,9 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--json", action="store_true", help="print the analysis as JSON")
     analyze.set_defaults(handler=_analyze)
 
-    export = commands.add_parser("export", help="write the model as DOT, SpaceEx XML or LaTeX")
-    export.add_argument("model", help="the model file (TOML)")
+    export = _with_file(
+        commands.add_parser("export", help="write the model as DOT, SpaceEx XML or LaTeX")
+    )
     export.add_argument("--format", required=True, choices=FORMATS, help="the format")
     export.add_argument("--out", metavar="FILE", help="the file to write (default: stdout)")
     export.set_defaults(handler=_export)
@@ -331,7 +349,7 @@ def _signal_name(exc: BaseException) -> str:
 def _load(args):
     """The model file of ``args``, built with the ``--set`` values of its structural
     parameters (the number of cells of a string, ...)."""
-    model = load_model(args.model)
+    model = _read(args)
     structural = {n: v for n, v in args.assignments if n in model.structural}
     return load_model(args.model, parameters=structural) if structural else model
 
@@ -486,13 +504,13 @@ def _print_summary(name: str, result, metrics: dict) -> None:
 
 
 def _check(args) -> int:
-    model = load_model(args.model)
+    model = _read(args)
     _print(f"{args.model}: ok: model {model.name!r}, {model.summary()}")
     return EXIT_OK
 
 
 def _show(args) -> int:
-    model = load_model(args.model)
+    model = _read(args)
     layout = model.string
     if layout is None:
         _print(model.automaton.describe())
@@ -568,7 +586,7 @@ def _analyze(args) -> int:
 
 
 def _export(args) -> int:
-    text = export(load_model(args.model), args.format)
+    text = export(_read(args), args.format)
     if args.out:
         with naming(args.out), open(args.out, "w", encoding="utf-8") as handle:
             handle.write(text)
@@ -638,6 +656,11 @@ def _sweep(args) -> int:
                 f"--plot {args.plot}: a stability map needs a sweep over two grid parameters "
                 f"(--grid X=A:B:N --grid Y=A:B:N), got {len(grids)} ({names})"
             )
+    if args.cfg is not None or args.model.lower().endswith(".xml"):
+        raise ModelError(
+            f"{args.model}: sweep reads TOML model files only; run a SpaceEx model point by "
+            "point with hybridrill run MODEL.xml --cfg MODEL.cfg --set NAME=VALUE"
+        )
     model = _load(args)
     if args.plot and model.string is None and stick_modes(model) is None:
         print(

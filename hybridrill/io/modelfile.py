@@ -61,8 +61,14 @@ _SETTINGS = {f.name: _KINDS[cast(str, f.type)] for f in fields(SimulationOptions
 """The ``[simulation]`` keys besides ``t_start`` and ``t_end``, with their TOML types."""
 
 
-def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | None = None) -> Model:
-    """Read a model file.
+def load_model(
+    path: str | os.PathLike,
+    *,
+    parameters: Mapping[str, float] | None = None,
+    cfg: str | os.PathLike | None = None,
+    point: str = "centre",
+) -> Model:
+    """Read a model file: TOML, or SpaceEx XML (``.xml``) with its configuration ``cfg``.
 
     Parameters
     ----------
@@ -72,6 +78,12 @@ def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | Non
         Needed for a *structural* parameter (:attr:`Model.structural`: the number of cells of
         a ``[string]``, a section's length), which shapes the model rather than entering its
         equations; any parameter may be given.
+    cfg : str or path-like, optional
+        The SpaceEx configuration (``.cfg``) of a SpaceEx model
+        (:func:`~hybridrill.io.spaceex_model.load_spaceex`); refused with a TOML file.
+    point : str, optional
+        The point of a SpaceEx model's initial set to start from (``centre``, ``corner:K``,
+        ``random:SEED``).
 
     Returns
     -------
@@ -89,6 +101,19 @@ def load_model(path: str | os.PathLike, *, parameters: Mapping[str, float] | Non
     Both are :class:`~hybridrill.errors.ModelError`; the message names the file and the key.
     """
     name = os.fspath(path)
+    if name.lower().endswith(".xml"):
+        from .spaceex_model import load_spaceex
+
+        if parameters:
+            raise ModelFileError(
+                "a SpaceEx model has no structural parameters: give the values to "
+                "simulate(parameters=...) (--set)",
+                (),
+                name,
+            )
+        return load_spaceex(name, cfg, point=point)
+    if cfg is not None:
+        raise ModelFileError("--cfg goes with a SpaceEx model (.xml), not a TOML file", (), name)
     raw = read_limited(name, MAX_MODEL_BYTES, "the model file")
     try:
         text = raw.decode("utf-8")

@@ -1,0 +1,212 @@
+"""SpaceEx models from public repositories (tests/data/spaceex, SOURCES.md), read and run, each
+checked against a closed form or an independent event loop written here with scipy's
+``solve_ivp`` (the expected values never come from hybridrill)."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from hybridrill.cli import main
+from hybridrill.errors import ModelError, ZenoError
+from hybridrill.io.modelfile import load_model
+from hybridrill.io.spaceex_model import BlockedError, loads_spaceex
+
+DATA = Path(__file__).parent / "data" / "spaceex"
+TIGHT = {"rtol": 1e-11, "atol": 1e-12}
+
+
+def load(name, **kw):
+    return load_model(DATA / f"{name}.xml", cfg=DATA / f"{name}.cfg", **kw)
+
+
+def jumps(result):
+    return np.array(result.trace.transition_times)
+
+
+def reference(modes, mode, y0, t_end):
+    """An event loop: ``modes[m] = (rhs, [(event, direction, next mode, reset)])``; returns
+    the jump times, the modes visited and the final state."""
+    t, y, times, visited = 0.0, np.array(y0, float), [], [mode]
+    while t < t_end:
+        rhs, events = modes[mode]
+        fns = []
+        for event, direction, _, _ in events:
+            fn = (lambda e: lambda t, y: e(y))(event)
+            fn.terminal, fn.direction = True, direction
+            fns.append(fn)
+        sol = solve_ivp(
+            lambda t, y, f=rhs: f(y),
+            (t, t_end),
+            y,
+            events=fns,
+            rtol=1e-12,
+            atol=1e-13,
+            method="DOP853",
+        )
+        t, y = sol.t[-1], sol.y[:, -1]
+        hit = [k for k, te in enumerate(sol.t_events) if len(te)]
+        if not hit:
+            break
+        _, _, mode, reset = events[hit[0]]
+        y = reset(y) if reset else y
+        times.append(t)
+        visited.append(mode)
+    return np.array(times), visited, y
+
+
+def test_heater_switches_at_its_closed_form_times():
+    r = load("heaterLygeros").simulate(**TIGHT)
+    t1 = 10 * math.log(18.2 / 18.1)  # x' = -0.1 x from 18.2 down to 18.1
+    t2 = t1 + 10 * math.log((37 - 18.1) / (37 - 29))  # x' = -0.1 (x - 37) up to 29
+    t3 = t2 + 10 * math.log(29 / 18.1)
+    assert r.trace.modes[:4] == ["off", "on", "off", "on"]
+    assert np.allclose(jumps(r)[:3], [t1, t2, t3], rtol=0, atol=1e-8)
+    assert r.final_state["t_"] == pytest.approx(25.0)  # the variable t is a state
+
+
+def test_bouncing_ball_bounces_at_its_closed_form_times_until_zeno():
+    model = load("bball")
+    assert model.automaton.initial_state == {"x": 10.1, "v": 0.0}  # the centre of 10 <= x <= 10.2
+    with pytest.raises(ZenoError) as info:
+        model.simulate(**TIGHT)
+    result = info.value.result
+    t1 = math.sqrt(2 * 10.1)
+    expected = t1 + np.concatenate([[0], np.cumsum(2 * t1 * 0.75 ** np.arange(1, 20))])
+    assert np.allclose(jumps(result)[:20], expected, rtol=0, atol=1e-7)
+    assert result.status == "zeno" and result.t_final == pytest.approx(7 * t1, abs=1e-3)
+
+
+def test_timed_ball_hops_when_it_reaches_eps():
+    r = load("bball_timed").simulate(**TIGHT)
+    t1 = math.sqrt(2 * 9.9)  # from x = 10 to x = 0.1
+    v = 0.75 * t1
+    t2 = t1 + 2 * v  # up from 0.1 and back to it
+    assert np.allclose(jumps(r)[:2], [t1, t2], rtol=0, atol=1e-8)
+    assert r.final_state["t_"] == pytest.approx(20.0)
+
+
+@pytest.mark.parametrize(
+    ("name", "rhs", "y0", "t_end"),
+    [
+        (
+            "brusselator",
+            lambda y: [1 + y[0] ** 2 * y[1] - 2.5 * y[0], 1.5 * y[0] - y[0] ** 2 * y[1]],
+            [0.95, 0.05],
+            15.0,
+        ),
+        ("vanderpol", lambda y: [y[1], (1 - y[0] ** 2) * y[1] - y[0]], [1.4, 2.4], 7.0),
+        (
+            "coupled_vanderpol",
+            lambda y: [
+                y[1],
+                y[1] - y[0] - y[0] ** 2 * y[1],
+                y[3],
+                y[3] - y[2] - y[2] ** 2 * y[3] + y[1] - y[3],
+            ],
+            [1.25, 2.4, 2.25, 3.4],
+            3.0,
+        ),
+        (
+            "lorenz",
+            lambda y: [10 + (y[1] - y[0]), y[0] * (28 - y[2]) - y[1], y[0] * y[1] - 2.6667 * y[2]],
+            [15.0, 15.0, 36.0],
+            2.0,
+        ),
+    ],
+)
+def test_continuous_models_match_solve_ivp(name, rhs, y0, t_end):
+    model = load(name)
+    assert list(model.automaton.initial_state.values()) == pytest.approx(y0)
+    r = model.simulate(t_end=t_end, **TIGHT)
+    ref = solve_ivp(lambda t, y: rhs(y), (0, t_end), y0, method="DOP853", rtol=1e-12, atol=1e-13)
+    assert np.allclose(list(r.final_state.values()), ref.y[:, -1], rtol=0, atol=1e-7)
+
+
+def test_buck_converter_switches_38_times_and_stops_at_tmax():
+    model = load("buck_dcm_vs1")
+    with pytest.raises(BlockedError) as info:
+        model.simulate(**TIGHT)
+    r = info.value.result
+    assert r.status == "blocked" and r.t_final == pytest.approx(0.0375)
+    a00c, a01, a10, a11, b0c = -271.6981132075472, -377.3585, 454.5455, -45.45454545454545, 377.3585
+    a00o = -196.2264
+    charging = lambda y: [a00c * y[0] + a01 * y[1] + b0c * 24, a10 * y[0] + a11 * y[1]]  # noqa: E731
+    opened = lambda y: [a00o * y[0] + a01 * y[1], a10 * y[0] + a11 * y[1]]  # noqa: E731
+    dcm = lambda y: [0.0, a11 * y[1]]  # noqa: E731
+    modes = {
+        "charging": (charging, [(lambda y: y[1] - 12.1, 1, "discharging", None)]),
+        "discharging": (
+            opened,
+            [(lambda y: y[0], -1, "dcm", None), (lambda y: y[1] - 11.9, -1, "charging", None)],
+        ),
+        "dcm": (dcm, [(lambda y: y[1] - 11.9, -1, "charging", None)]),
+    }
+    times, visited, y = reference(modes, "charging", [0.0, 0.0], 0.0375)
+    got = jumps(r)[:-1]  # the last one is the edge into blocked
+    assert len(got) == len(times) == 38
+    assert np.allclose(got, times, rtol=0, atol=1e-9)
+    assert [m.split("__")[0] for m in r.trace.modes[:-1]] == visited
+    assert [r.final_state["il"], r.final_state["vc"]] == pytest.approx(y, abs=1e-6)
+
+
+def test_filtered_oscillator_switches_as_its_oscillator_alone():
+    model = load("filtered_oscillator")
+    assert model.automaton.initial_mode == "pp"  # the first location whose invariant holds
+    r = model.simulate(**TIGHT)
+    k = 0.5 / 0.7  # the switching line y = -c/x0 x
+
+    def flow(sx, sy):
+        return lambda y: [-2 * y[0] + 2 * sx * 0.7, -y[1] - sy * 0.7]
+
+    modes = {
+        "pp": (flow(1, 1), [(lambda y: y[1] + k * y[0], -1, "pn", None)]),
+        "pn": (flow(-1, -1), [(lambda y: y[0], -1, "nn", None)]),
+        "nn": (flow(-1, -1), [(lambda y: y[1] + k * y[0], 1, "np", None)]),
+        "np": (flow(1, 1), [(lambda y: y[0], 1, "pp", None)]),
+    }
+    times, visited, _ = reference(modes, "pp", [0.25, 0.0], 20.0)
+    assert r.trace.modes == visited
+    assert np.allclose(jumps(r), times, rtol=0, atol=1e-8)
+
+
+def test_the_command_line_runs_a_spaceex_model_and_names_a_missing_cfg(capsys):
+    assert main(["run", str(DATA / "heaterLygeros.xml")]) == 2
+    err = capsys.readouterr().err
+    assert "needs its configuration file: --cfg" in err and "Traceback" not in err
+    xml, cfg = DATA / "buck_dcm_vs1.xml", DATA / "buck_dcm_vs1.cfg"
+    assert main(["run", str(xml), "--cfg", str(cfg)]) == 3
+    err = capsys.readouterr().err
+    assert "(blocked)" in err and "t_ <= tmax" in err
+    assert main(["check", str(DATA / "bball.xml"), "--cfg", str(DATA / "bball.cfg")]) == 0
+    assert "ok: model 'system'" in capsys.readouterr().out
+
+
+def test_initial_points_inputs_and_refusals():
+    corner = load("vanderpol", point="corner:3").automaton.initial_state
+    assert corner == {"x": 1.55, "y": 2.45}
+    cfg = 'system = "s"\ninitially = "x == 0"\ntime-horizon = 1\n'
+
+    def xml(body, params='<param name="x" type="real" local="false" dynamics="any"/>'):
+        return (
+            '<sspaceex><component id="b">' + params + body + "</component>"
+            '<component id="s"><param name="x" type="real" dynamics="any"/>'
+            '<bind component="b" as="i"><map key="x">x</map></bind></component></sspaceex>'
+        )
+
+    with pytest.raises(ModelError, match="location 'a' flow: .*differential inclusion"):
+        loads_spaceex(xml('<location id="1" name="a"><flow>x\' &lt;= 1</flow></location>'), cfg)
+    with pytest.raises(ModelError, match="not a comparison"):
+        loads_spaceex(xml('<location id="1" name="a"><invariant>x | 1</invariant></location>'), cfg)
+    u = '<param name="u" type="real" local="false" dynamics="any"/>'
+    body = (
+        '<location id="1" name="a"><invariant>-9 &lt;= u &lt;= 1</invariant>'
+        "<flow>x' == u</flow></location>"
+    )
+    model = loads_spaceex(
+        xml(body, params='<param name="x" type="real" local="false" dynamics="any"/>' + u), cfg
+    )
+    assert model.inputs == ("u",) and model.parameters["u"] == -4.0  # the centre of [-9, 1]
+    assert model.simulate(parameters={"u": 0.5}).final_state["x"] == pytest.approx(0.5)
