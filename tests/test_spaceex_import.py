@@ -48,7 +48,7 @@ def reference(modes, mode, y0, t_end):
         )
         t, y = sol.t[-1], sol.y[:, -1]
         hit = [k for k, te in enumerate(sol.t_events) if len(te)]
-        if not hit:
+        if not hit or not events:
             break
         _, _, mode, reset = events[hit[0]]
         y = reset(y) if reset else y
@@ -210,3 +210,127 @@ def test_initial_points_inputs_and_refusals():
     )
     assert model.inputs == ("u",) and model.parameters["u"] == -4.0  # the centre of [-9, 1]
     assert model.simulate(parameters={"u": 0.5}).final_state["x"] == pytest.approx(0.5)
+
+
+def test_gearbox_meshes_after_the_impacts_of_an_independent_event_loop():
+    model = load("gearbox")
+    with pytest.raises(BlockedError, match="location 'meshed'.*flow is false") as info:
+        model.simulate(**TIGHT)
+    r = info.value.result
+    s, c, k = 0.587785252292473, 0.809016994374947, 0.726542528005361
+    ms, mg2, zeta = 3.2, 18.1, 0.9
+    m = ms * c**2 + mg2 * s**2
+
+    def impact(sign):  # the reset of transition1 (sign +1) and transition2 (sign -1)
+        def reset(y):
+            vx, vy, px, py, i = y
+            n = vx * s + sign * vy * c
+            assert n > 0  # the guard's other conjunct holds at the crossing
+            return [
+                (vx * (ms * c**2 - mg2 * zeta * s**2) - sign * vy * (zeta + 1) * mg2 * s * c) / m,
+                (-sign * vx * (zeta + 1) * ms * s * c + vy * (mg2 * s**2 - ms * zeta * c**2)) / m,
+                px,
+                py,
+                i + n * (zeta + 1) * ms * mg2 / m,
+            ]
+
+        return reset
+
+    def mesh(y):
+        vx, vy, px, py, i = y
+        return [0.0, 0.0, px, py, i + ms * abs(vx) + ms * abs(vy)]
+
+    free = lambda y: [70 / ms, -0.08 / 0.7, y[0], y[1], 0.0]  # noqa: E731
+    modes = {
+        "move_free": (
+            free,
+            [
+                (lambda y: y[3] + k * y[2], 1, "move_free", impact(1)),
+                (lambda y: y[3] - k * y[2], -1, "move_free", impact(-1)),
+                (lambda y: y[2] + 0.003, 1, "meshed", mesh),
+            ],
+        ),
+        "meshed": (lambda y: [0.0] * 5, []),
+    }
+    times, visited, y = reference(modes, "move_free", [0, 0, -0.0167, 0.003, 0], 0.5)
+    assert r.trace.modes == visited and len(times) == 4
+    assert np.allclose(jumps(r), times, rtol=0, atol=1e-9)
+    state = [r.final_state[n] for n in ("vx", "vy", "px", "py", "I")]
+    assert np.allclose(state, y, rtol=1e-9, atol=1e-12)
+    assert r.final_state["I"] < 20 and r.t_final < 0.2  # ARCH-COMP's specification holds
+
+
+def test_rendezvous_enters_p3_at_x_minus_100_and_blocks_at_t_200():
+    model = load("rendezvous_SRNA01")
+    assert model.automaton.initial_mode == "P2"  # no loc() in initially: P2's invariant holds
+    with pytest.raises(BlockedError, match=r"location 'P3' \(t_ <= 200\)") as info:
+        model.simulate(**TIGHT)
+    r = info.value.result
+    p2 = np.array(
+        [
+            [-0.057599765881773, 0.000200959896519766, -2.89995083970656, 0.00877200894463775],
+            [-0.000174031357370456, -0.0665123984901026, -0.00875351105536225, -2.90300269286856],
+        ]
+    )
+    p3 = np.array(
+        [
+            [-0.575999943070835, 0.000262486079431672, -19.2299795908647, 0.00876275931760007],
+            [-0.000262486080737868, -0.575999940191886, -0.00876276068239993, -19.2299765959399],
+        ]
+    )
+
+    def flow(a):
+        return lambda y: [1.0, y[3], y[4], *(a @ y[1:])]
+
+    modes = {
+        "P2": (flow(p2), [(lambda y: y[1] + 100, 1, "P3", None)]),
+        "P3": (flow(p3), [(lambda y: y[0] - 200, 1, "blocked", None)]),
+        "blocked": (lambda y: [0.0] * 5, []),
+    }
+    times, visited, y = reference(modes, "P2", [0, -900, -400, 0, 0], 240.0)
+    assert r.trace.modes == visited
+    assert np.allclose(jumps(r), times, rtol=1e-10, atol=1e-8)
+    state = [r.final_state[n] for n in ("t_", "x", "y", "vx", "vy")]
+    assert np.allclose(state, y, rtol=0, atol=1e-6)
+
+
+def test_platoon_breaks_communication_at_t_5_with_the_input_at_its_centre():
+    model = load("platoon_PLAD01")
+    assert model.inputs == ("aL",) and model.parameters["aL"] == -4.0  # -9 <= aL <= 1
+    r = model.simulate(**TIGHT)
+    assert r.trace.modes == ["communication__communication", "no_communication__no_communication"]
+    assert jumps(r) == pytest.approx([5.0], abs=1e-9)
+    comm = np.array(
+        [
+            [1.6050, 4.8680, -3.5754, -0.8198, 0.4270, -0.0450, -0.1942, 0.3626, -0.0946],
+            [0.8718, 3.8140, -0.0754, 1.1936, 3.6258, -3.2396, -0.5950, 0.1294, -0.0796],
+            [0.7132, 3.5730, -0.0964, 0.8472, 3.2568, -0.0876, 1.2726, 3.0720, -3.1356],
+        ]
+    )
+    cut = comm.copy()
+    cut[0, 3:] = 0  # no communication: a1 from the first car, a2 from the second only
+    cut[1, :3] = 0
+    cut[1, 6:] = 0
+
+    def flow(k, a_l):
+        def rhs(y):
+            e1, v1, a1, e2, v2, a2, e3, v3, a3 = y
+            acc = k @ y
+            return [v1, -a1 + a_l, acc[0], v2, a1 - a2, acc[1], v3, a2 - a3, acc[2]]
+
+        return rhs
+
+    first = solve_ivp(
+        lambda t, y: flow(comm, -4.0)(y), (0, 5), [0.0] * 9, rtol=1e-12, atol=1e-13, method="DOP853"
+    )
+    second = solve_ivp(
+        lambda t, y: flow(cut, -4.0)(y),
+        (5, 5.01),
+        first.y[:, -1],
+        rtol=1e-12,
+        atol=1e-13,
+        method="DOP853",
+    )
+    names = ("e1", "v1", "a1", "e2", "v2", "a2", "e3", "v3", "a3")
+    assert np.allclose([r.final_state[n] for n in names], second.y[:, -1], rtol=0, atol=1e-7)
+    assert r.final_state["break_pattern_t"] == pytest.approx(0.01)  # reset to 0 at the switch

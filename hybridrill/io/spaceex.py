@@ -15,8 +15,8 @@ The language, as real files use it:
 * a condition (guard, invariant) is a conjunction of comparisons joined by ``&`` or ``&&``;
   a comparison may be chained (``0 <= t <= Tmax``); ``true`` and ``false``; ``<``, ``<=``,
   ``==``, ``>=``, ``>``;
-* a flow is a conjunction of ``x' == e``; ``x' <= e`` (a differential inclusion) is refused,
-  naming the location and the constraint;
+* a flow is a conjunction of ``x' == e``, or ``false`` (time cannot pass in the location);
+  ``x' <= e`` (a differential inclusion) is refused, naming the location and the constraint;
 * an assignment is a conjunction of ``x' == e``, ``x := e`` or ``x = e``; variables it does not
   name keep their values;
 * ``^`` is a power; the functions are those of the parser (``sin``, ``exp``, ...).
@@ -67,11 +67,13 @@ class Param:
 
 @dataclass(frozen=True)
 class Location:
-    """A location: its flow ``{variable: derivative}`` and its invariant, a conjunction."""
+    """A location: its flow ``{variable: derivative}`` and its invariant, a conjunction;
+    ``urgent`` if its flow is ``false`` (time cannot pass there)."""
 
     name: str
     flow: Mapping[str, sp.Expr]
     invariant: tuple[Relation, ...]
+    urgent: bool = False
 
 
 @dataclass(frozen=True)
@@ -249,12 +251,14 @@ def _base(element: ET.Element, ident: str, source: str) -> BaseComponent:
     for item in _children(element, "location"):
         name = item.get("name") or f"loc{item.get('id')}"
         at = f"location {name!r}"
-        flow = language.equations(_text(item, "flow"), f"{at} flow", flow=True)
+        text = _text(item, "flow")
+        urgent = text is not None and text.strip().lower() == "false"
+        flow = {} if urgent else language.equations(text, f"{at} flow", flow=True)
         for variable in flow:
             if params[variable].const:
                 raise language.fail(f"{at} flow", f"{variable!r} is a constant")
         invariant = language.condition(_text(item, "invariant"), f"{at} invariant")
-        locations[name] = Location(name, flow, invariant)
+        locations[name] = Location(name, flow, invariant, urgent)
         names[item.get("id")] = name
     if not locations:
         raise ModelFileError(f"{where}: a base component needs a location", (), source)

@@ -196,9 +196,14 @@ def initial_location(
     return location
 
 
-def input_bounds(name: str, instances: Sequence[Instance], initial: InitialSet) -> list[float]:
+def input_bounds(
+    name: str,
+    instances: Sequence[Instance],
+    initial: InitialSet,
+    constants: Mapping[sp.Symbol, float],
+) -> list[float]:
     """The bounds of an input: from the initial set if it names it, else from the bounds the
-    invariants put on it (numbers only)."""
+    invariants put on it alone (``-9 <= aL <= acc_max``, with the ``constants``' values)."""
     if name in initial.bounds:
         return initial.bounds[name]
     low, high = -INFINITE, INFINITE
@@ -206,7 +211,7 @@ def input_bounds(name: str, instances: Sequence[Instance], initial: InitialSet) 
     for instance in instances:
         for location in instance.component.locations.values():
             for relation in location.invariant:
-                relation = instance.rename(relation)
+                relation = instance.rename(relation).xreplace(constants)
                 if relation is sp.false or relation.free_symbols != {symbol}:
                     continue
                 solved = sp.solve_univariate_inequality(relation, symbol, relational=False)

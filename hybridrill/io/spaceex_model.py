@@ -87,12 +87,16 @@ class SpaceExImport(Model):
     Attributes
     ----------
     boundaries : dict of str to str
-        ``{edge label: "location: bound"}`` of the edges into :data:`BLOCKED`.
+        ``{edge label: "location 'NAME' (BOUND)"}`` of the edges into :data:`BLOCKED`.
+    urgent : tuple of str
+        The modes where time cannot pass (a location whose flow is ``false``): a run that
+        settles in one ends there.
     inputs : tuple of str
         The parameters that are SpaceEx inputs (variables bounded only by invariants).
     """
 
     boundaries: Mapping[str, str] = dataclasses.field(default_factory=dict)
+    urgent: tuple[str, ...] = ()
     inputs: tuple[str, ...] = ()
 
     def simulate(self, **kwargs) -> Result:  # type: ignore[override]
@@ -115,15 +119,23 @@ class SpaceExImport(Model):
         return out
 
     def _blocked(self, result: Result) -> BlockedError | None:
-        if result.final_mode != BLOCKED or not len(result.trace):
+        """The stop of a run that ended in :data:`BLOCKED` or an urgent mode, else ``None``."""
+        at = f"t = {result.t_final:.12g}"
+        if result.final_mode in self.urgent:
+            message = (
+                f"the run entered location {result.final_mode!r} at {at}, where time cannot "
+                "pass (its flow is false) and no transition is enabled; it ends there"
+            )
+        elif result.final_mode == BLOCKED and len(result.trace) > 1:
+            edge = result.trace[len(result.trace) - 2].edge
+            where = self.boundaries.get(edge or "", "an invariant")
+            message = (
+                f"the run reached the boundary of the invariant of {where} at {at}, where no "
+                "transition is enabled (SpaceEx semantics: a run cannot leave an invariant); "
+                "the run is kept up to there"
+            )
+        else:
             return None
-        edge = result.trace[len(result.trace) - 2].edge if len(result.trace) > 1 else None
-        where = self.boundaries.get(edge or "", "an invariant")
-        message = (
-            f"the run reached the boundary of the invariant of {where} at "
-            f"t = {result.t_final:.12g}, where no transition is enabled (SpaceEx semantics: a "
-            "run cannot leave an invariant); the run is kept up to there"
-        )
         return BlockedError(message, dataclasses.replace(result, status="blocked", message=message))
 
 
@@ -183,6 +195,7 @@ class _Builder:
         self.states = list(states)
         self.parameters = dict(parameters)
         self.names = {v: self._mode_name(v) for v in vectors}
+        self.urgent: list[str] = []
         self.modes = [self._mode(v) for v in vectors]
         self.boundaries: dict[str, str] = {}
         self.edges: list[Edge] = []
@@ -233,8 +246,18 @@ class _Builder:
                     )
                 flow[name], owner[name] = value, instance.path
         full = {s: flow.get(s, sp.Integer(0)) for s in self.states}
+        if self.is_urgent(vector):  # time cannot pass: the run may only leave at once
+            self.urgent.append(self.names[vector])
+            return Mode(self.names[vector], full, sp.false)
         invariant = self.invariant(vector)
         return Mode(self.names[vector], full, sp.And(*invariant) if invariant else None)
+
+    def is_urgent(self, vector: tuple[str, ...]) -> bool:
+        """Whether an instance's location in ``vector`` lets no time pass."""
+        return any(
+            instance.component.locations[location].urgent
+            for instance, location in zip(self.instances, vector)
+        )
 
     def _label(self, base: str, labels: set[str]) -> str:
         label, k = base, 2
@@ -299,6 +322,8 @@ class _Builder:
             )
 
     def _boundary(self, vector: tuple[str, ...], labels: set[str]) -> None:
+        if self.is_urgent(vector):
+            return
         states = {sp.Symbol(s) for s in self.states}
         for relation in self.invariant(vector):
             if relation is sp.false or not (relation.free_symbols & states):
@@ -377,8 +402,10 @@ def loads_spaceex(
         parameters[table[name]] = float(low)
     for name, value in numbered.items():
         parameters[table[name]] = value
+    known = {sp.Symbol(n): parameters[table[n]] for n in [*constants, *numbered]}
     for name in inputs:
-        parameters[table[name]] = Point("centre").pick(*input_bounds(name, instances, initial))
+        bounds = input_bounds(name, instances, initial, known)
+        parameters[table[name]] = Point("centre").pick(*bounds)
     values = {name: rule.pick(*initial.interval(name)) for name in states}
     initial_state = {table[n]: v for n, v in values.items()}
     at = {sp.Symbol(n): v for n, v in values.items()}
@@ -406,6 +433,7 @@ def loads_spaceex(
         t_end=config.time_horizon,
         source=source,
         boundaries=builder.boundaries,
+        urgent=tuple(builder.urgent),
         inputs=tuple(table[n] for n in inputs),
     )
 
