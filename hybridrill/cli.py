@@ -52,7 +52,7 @@ from .analysis import (
 from .compose import Composition
 from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean, printable
 from .graph import PortGraph
-from .io.exports import FORMATS, export
+from .io.exports import FORMATS, export, spaceex_config
 from .io.files import naming
 from .io.modelfile import load_model
 from .io.results import run_document, write_csv
@@ -586,11 +586,16 @@ def _analyze(args) -> int:
 
 
 def _export(args) -> int:
-    text = export(_read(args), args.format)
+    model = _read(args)
+    text = export(model, args.format)
     if args.out:
-        with naming(args.out), open(args.out, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        _print(f"wrote {args.out}")
+        files = {args.out: text}
+        if args.format == "spaceex":  # its configuration beside it: MODEL.xml -> MODEL.cfg
+            files[os.path.splitext(args.out)[0] + ".cfg"] = spaceex_config(model)
+        for name, content in files.items():
+            with naming(name), open(name, "w", encoding="utf-8") as handle:
+                handle.write(content)
+        _print(f"wrote {' and '.join(files)}")
     else:
         sys.stdout.write(text)
     return EXIT_OK

@@ -14,7 +14,6 @@ from hybridrill.io.exports import (
     FORMATS,
     SPACEEX_NAMESPACE,
     export,
-    from_spaceex,
     mode_name,
     original_label,
     original_name,
@@ -22,13 +21,18 @@ from hybridrill.io.exports import (
     reachable,
     safe_label,
     safe_name,
+    spaceex_config,
     to_dot,
     to_latex,
     to_spaceex,
+    to_spaceex_config,
 )
 from hybridrill.io.modelfile import load_model
+from hybridrill.io.spaceex import read_document
+from hybridrill.io.spaceex_model import loads_spaceex
 from hybridrill.modes import saturation
 from hybridrill.ports import Subsystem, inputs, outputs
+from hybridrill.symbolic import t as TIME
 
 RAW = ["spring_bit", "thermostat", "bouncing_ball"]
 
@@ -195,32 +199,42 @@ def test_port_graph_dot_has_every_component_and_connection(navarro):
 
 # -- SpaceEx -------------------------------------------------------------------------------------
 def assert_round_trip(automaton):
+    """Export to SpaceEx, read back with the importer, and compare: the same states,
+    parameters, modes, flows and invariants, and for every edge one of the same label, ends,
+    guard surface, direction and reset (the importer adds an edge per other conjunct of a
+    guard, and the edges into its location ``blocked``)."""
     text = to_spaceex(automaton)
     root = ET.fromstring(text)
     assert root.tag == f"{{{SPACEEX_NAMESPACE}}}sspaceex" and root.get("version") == "0.2"
-    back = from_spaceex(text)
+    back = loads_spaceex(text, to_spaceex_config(automaton, t_end=1.0)).automaton
     modes, edges = reachable(automaton)
-    assert back.variables == automaton.states
-    assert back.parameters == dict(automaton.parameters)
-    assert set(back.labels) == {e.label for e in edges}
-    assert list(back.locations) == [mode_name(automaton, k) for k in modes]
+    time = [s for s in back.states if s not in map(safe_name, automaton.states)]
+    assert list(back.states) == [*map(safe_name, automaton.states), *time]
+    assert time in ([], ["t_"])  # a model that uses the time gets the clock t, read as t_
+    assert dict(back.parameters) == {safe_name(k): v for k, v in automaton.parameters.items()}
+    assert [m for m in back.modes if m != "blocked"] == [mode_name(automaton, k) for k in modes]
+    names = {sp.Symbol(safe_name(s)): sp.Symbol(s) for s in automaton.parameters}
+    names.update({sp.Symbol(safe_name(s)): sp.Symbol(s) for s in automaton.states})
+    names.update({sp.Symbol(s): TIME for s in time})
+
+    def original(expr):
+        return expr.xreplace(names)
+
     for key in modes:
-        mode, location = automaton.mode(key), back.locations[mode_name(automaton, key)]
-        assert list(location.flow) == list(mode.flow)
-        assert all(same(location.flow[s], mode.flow[s]) for s in mode.flow)
-        assert relations(location.invariant) == relations(mode.invariant)
-    assert len(back.transitions) == len(edges)
-    for edge, back_edge in zip(edges, back.transitions):
-        assert back_edge.label == edge.label
-        assert (back_edge.source, back_edge.target) == (
+        mode, location = automaton.mode(key), back.modes[mode_name(automaton, key)]
+        assert all(same(original(location.flow[safe_name(s)]), e) for s, e in mode.flow.items())
+        invariant = None if location.invariant is None else original(location.invariant)
+        assert relations(invariant) == relations(mode.invariant)
+    for edge in edges:
+        imported = [e for e in back.edges if e.name == safe_label(edge.label)]
+        assert len(imported) == 1, edge.label
+        (twin,) = imported
+        assert (twin.source, twin.target) == (
             mode_name(automaton, edge.source),
             mode_name(automaton, edge.target),
         )
-        assert same(back_edge.guard, edge.guard)
-        assert back_edge.direction == edge.direction
-        assert relations(back_edge.condition) == relations(edge.condition)
-        assert list(back_edge.reset) == list(edge.reset)
-        assert all(same(back_edge.reset[s], v) for s, v in edge.reset.items())
+        assert same(original(twin.guard), edge.guard) and twin.direction == edge.direction
+        assert {original_name(k): original(v) for k, v in twin.reset.items()} == dict(edge.reset)
     return text, back
 
 
@@ -229,7 +243,29 @@ def test_spaceex_of_a_raw_automaton_round_trips(name):
     m = model(name)
     text, back = assert_round_trip(m.automaton)
     assert text == export(m, "spaceex")
-    assert not back.time
+    assert "t_" not in back.states
+
+
+def test_an_exported_model_runs_as_the_original(tmp_path):
+    """The bouncing ball exported (with its configuration) and run from the files: the same
+    impacts as the TOML model, to the integrator's tolerance."""
+    m = model("bouncing_ball")
+    (tmp_path / "b.xml").write_text(export(m, "spaceex"))
+    (tmp_path / "b.cfg").write_text(spaceex_config(m))
+    back = load_model(tmp_path / "b.xml", cfg=tmp_path / "b.cfg")
+    first = m.simulate(t_end=4.0, rtol=1e-11, atol=1e-12)
+    second = back.simulate(t_end=4.0, rtol=1e-11, atol=1e-12)
+    assert len(first.trace.transition_times) == len(second.trace.transition_times) > 10
+    assert first.trace.transition_times == pytest.approx(second.trace.transition_times, abs=1e-9)
+
+
+def test_an_imported_network_exports_as_the_network_and_reads_back():
+    data = EXAMPLES.parent / "tests" / "data" / "spaceex"
+    m = load_model(data / "buck_dcm_vs1.xml", cfg=data / "buck_dcm_vs1.cfg")
+    text = export(m, "spaceex")
+    assert text.count("<bind ") == 2 and '<component id="controller">' in text
+    back = loads_spaceex(text, spaceex_config(m))
+    assert back.automaton.describe() == m.automaton.describe()
 
 
 def test_spaceex_writes_guards_as_conditions_and_parameters_as_bound_constants():
@@ -262,15 +298,14 @@ def test_spaceex_either_condition_powers_and_time_round_trip():
     )
     text, back = assert_round_trip(a)
     assert "<guard>x - 2 == 0 &amp; v &gt; 0</guard>" in text  # either: g == 0
-    assert "x^3" in text and "t' == 1" in text and back.time
-    assert "t" not in back.variables and "t" not in back.locations["up"].flow
+    assert "x^3" in text and "t' == 1" in text and back.states == ("x", "v", "t_")
     assert 'initially = "loc(automaton)==up & x==1.0 & v==0.0 & t==0.0"' in text
 
 
 def test_spaceex_writes_pi_as_its_double():
     a = HybridAutomaton(["x"], [Mode("m", {"x": "2*pi"})])
-    back = from_spaceex(to_spaceex(a))
-    assert back.locations["m"].flow["x"] == 2 * sp.Float(float(sp.pi))
+    back = loads_spaceex(to_spaceex(a), to_spaceex_config(a)).automaton
+    assert back.modes["m"].flow["x"] == 2 * sp.Float(float(sp.pi))
 
 
 def test_port_graph_dot_shows_the_default_of_an_undriven_input():
@@ -284,12 +319,12 @@ def test_port_graph_dot_shows_the_default_of_an_undriven_input():
 def test_spaceex_of_a_flattened_automaton_maps_dotted_names_and_round_trips():
     flat = drive_graph().compose()
     text, back = assert_round_trip(flat)
-    assert len(back.locations) == 3 and len(back.transitions) == 4
+    assert len(back.modes) == 3 + 1  # and blocked
     assert '<param name="mass__omega"' in text and '<param name="drive__Kp"' in text
     assert '<location id="1" name="linear__run">' in text
     assert "<label>drive__linear___high</label>" in text
-    assert back.variables == ("mass.omega",)
-    assert back.transitions[0].label == "drive.linear->high"
+    assert back.states == ("mass__omega",)
+    assert original_label(back.edges[0].name) == "drive.linear->high"
 
 
 def test_spaceex_refuses_a_flow_with_sign_naming_mode_state_and_function(navarro):
@@ -316,13 +351,13 @@ def test_spaceex_refuses_what_it_cannot_express_on_edges(edge, match):
         to_spaceex(HybridAutomaton(["x"], [Mode("a", {"x": "1"})], [edge]))
 
 
-def test_from_spaceex_refuses_bad_documents():
+def test_the_spaceex_reader_refuses_bad_documents():
     with pytest.raises(ModelError, match="not well-formed XML"):
-        from_spaceex("<sspaceex>")
+        read_document("<sspaceex>")
     with pytest.raises(ModelError, match="document type declaration"):
-        from_spaceex('<!DOCTYPE x [<!ENTITY a "b">]><sspaceex/>')
-    with pytest.raises(ModelError, match="one base component"):
-        from_spaceex("<sspaceex/>")
+        read_document('<!DOCTYPE x [<!ENTITY a "b">]><sspaceex/>')
+    with pytest.raises(ModelError, match="has no component"):
+        read_document("<sspaceex/>")
 
 
 # -- LaTeX ---------------------------------------------------------------------------------------

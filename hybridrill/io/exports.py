@@ -49,7 +49,6 @@ import re
 import xml.etree.ElementTree as ET
 from collections import deque
 from collections.abc import Hashable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import sympy as sp
@@ -60,8 +59,10 @@ from ..automaton import Automaton, Edge, HybridAutomaton
 from ..compose import Composition
 from ..errors import ModelError
 from ..symbolic import t as TIME
-from ..symbolic.expressions import is_valid_identifier, parse_expression
+from ..symbolic.expressions import is_valid_identifier
 from ..trace import mode_text
+from .spaceex import BaseComponent, Document, NetworkComponent
+from .spaceex_model import SpaceExImport
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..graph import PortGraph
@@ -82,11 +83,10 @@ __all__ = [
     "to_dot",
     "port_graph_dot",
     "to_spaceex",
-    "from_spaceex",
+    "to_spaceex_config",
+    "network_to_spaceex",
+    "spaceex_config",
     "to_latex",
-    "SpaceExModel",
-    "SpaceExLocation",
-    "SpaceExTransition",
 ]
 
 FORMATS: tuple[str, ...] = ("dot", "spaceex", "latex")
@@ -104,7 +104,6 @@ DIRECTION_TEXT: Mapping[str, str] = {
     "either": "in either direction",
 }
 _SPACEEX_CROSSING = {"rising": ">=", "falling": "<=", "either": "=="}
-_SPACEEX_DIRECTION = {op: direction for direction, op in _SPACEEX_CROSSING.items()}
 
 
 # -- the model as a whole ----------------------------------------------------------------------
@@ -137,6 +136,8 @@ def export(model: Model, fmt: str) -> str:
                 return to_dot(model.automaton)
             return _combined_dot(model.name, model.automaton, model.graph)
         if fmt == "spaceex":
+            if isinstance(model, SpaceExImport) and model.document is not None:
+                return network_to_spaceex(model.document)
             return to_spaceex(model.automaton, t_start=model.t_start)
         return to_latex(model.automaton)
     except ModelError as exc:
@@ -552,16 +553,21 @@ class _SpaceExDocument:
         self.constants = {self.safe[p]: v for p, v in automaton.parameters.items()}
         self.label_names = list(dict.fromkeys(self.labels.values()))
 
-    def comment(self, t_start: float) -> ET.Element[Any]:
-        """A comment with the ``initially`` setting of a SpaceEx configuration."""
+    def initially(self, t_start: float) -> str:
+        """The ``initially`` setting of a SpaceEx configuration: the initial mode and state."""
         a, safe = self.automaton, self.safe
         terms = [f"loc({self.base})=={self.names[a.initial_mode]}"]
         terms += [f"{safe[s]}=={value!r}" for s, value in a.initial_state.items()]
         if self.time:
             terms.append(f"t=={float(t_start)!r}")
+        return " & ".join(terms)
+
+    def comment(self, t_start: float) -> ET.Element[Any]:
+        """A comment with the ``initially`` setting of a SpaceEx configuration."""
         text = (
-            f" exported by hybridrill from {a.name!r}; a '.' in a name is written '__'. "
-            f'SpaceEx configuration: system = "system"; initially = "{" & ".join(terms)}" '
+            f" exported by hybridrill from {self.automaton.name!r}; a '.' in a name is written "
+            f"'__'. SpaceEx configuration: system = \"system\"; initially = "
+            f'"{self.initially(t_start)}" '
         )
         return ET.Comment(text.replace("--", "- -"))
 
@@ -680,260 +686,108 @@ def to_spaceex(automaton: Automaton, *, t_start: float = 0.0) -> str:
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, "unicode") + "\n"
 
 
-# -- SpaceEx: reading back ---------------------------------------------------------------------
-@dataclass(frozen=True)
-class SpaceExLocation:
-    """A location read back from a SpaceEx file.
-
-    Attributes
-    ----------
-    id : str
-    name : str
-        The location's name, :func:`mode_name` of the mode.
-    flow : dict of str to sympy.Expr
-        ``{state: derivative}``, in the original names (``bit.omega``); without ``t``.
-    invariant : sympy boolean or None
-    """
-
-    id: str
-    name: str
-    flow: Mapping[str, sp.Expr]
-    invariant: sp.Basic | None
-
-
-@dataclass(frozen=True)
-class SpaceExTransition:
-    """A transition read back from a SpaceEx file.
-
-    Attributes
-    ----------
-    source, target : str
-        Location names.
-    label : str or None
-        The original edge label (:func:`original_label`).
-    guard : sympy.Expr or None
-        ``g`` of the first conjunct of the guard, ``g >= 0``, ``g <= 0`` or ``g == 0``;
-        ``None`` if the guard does not start with such a conjunct.
-    direction : {"rising", "falling", "either"} or None
-        From the comparison of that conjunct.
-    condition : sympy boolean or None
-        The other conjuncts (the whole guard if ``guard`` is ``None``), or ``None``.
-    reset : dict of str to sympy.Expr
-        ``{state: new value}`` from the assignment.
-    """
-
-    source: str
-    target: str
-    label: str | None
-    guard: sp.Expr | None
-    direction: str | None
-    condition: sp.Basic | None
-    reset: Mapping[str, sp.Expr]
-
-
-@dataclass(frozen=True)
-class SpaceExModel:
-    """A SpaceEx base component read back by :func:`from_spaceex`.
-
-    Attributes
-    ----------
-    name : str
-        The component's id.
-    variables : tuple of str
-        The state variables, in original names, without the time ``t``.
-    parameters : dict of str to float or None
-        The constants, with the values the network binds them to (``None`` if unbound).
-    labels : tuple of str
-        The edge labels, in original form.
-    locations : dict of str to SpaceExLocation
-        By name.
-    transitions : tuple of SpaceExTransition
-    time : bool
-        Whether the file has the time variable ``t``.
-    """
-
-    name: str
-    variables: tuple[str, ...]
-    parameters: Mapping[str, float | None]
-    labels: tuple[str, ...]
-    locations: Mapping[str, SpaceExLocation]
-    transitions: tuple[SpaceExTransition, ...]
-    time: bool
-
-
-_RELATION = re.compile(r"(<=|>=|==|<|>)")
-_BUILD = {
-    "<": sp.StrictLessThan,
-    "<=": sp.LessThan,
-    ">": sp.StrictGreaterThan,
-    ">=": sp.GreaterThan,
-    "==": sp.Equality,
-}
-_PRIMED = re.compile(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*'\s*==(.*)\Z", re.S)
-
-
-def _local(tag: str) -> str:
-    """A tag without its namespace."""
-    return tag.rsplit("}", 1)[-1]
-
-
-def _children(element: ET.Element, tag: str) -> list[ET.Element]:
-    return [child for child in element if _local(child.tag) == tag]
-
-
-class _SpaceExReader:
-    """SpaceEx expression text back into sympy, by the safe parser."""
-
-    def __init__(self, symbols: Mapping[str, sp.Symbol]):
-        self.symbols = symbols
-
-    def expression(self, text: str, where: str) -> sp.Expr:
-        return parse_expression(text.replace("^", "**"), self.symbols, path=(where,))
-
-    def relation(self, text: str, where: str) -> sp.Basic:
-        stripped = text.strip()
-        if stripped in ("true", "false"):
-            return sp.true if stripped == "true" else sp.false
-        parts = _RELATION.split(stripped)
-        if len(parts) != 3:
-            raise ModelError(f"expected one comparison, got {stripped!r}", (where,))
-        left, op, right = parts
-        return _BUILD[op](self.expression(left, where), self.expression(right, where))
-
-    def conjuncts(self, text: str | None, where: str) -> list[sp.Basic]:
-        if text is None or not text.strip():
-            return []
-        return [self.relation(part, where) for part in text.split("&")]
-
-    def assignments(self, text: str | None, where: str) -> dict[str, sp.Expr]:
-        if text is None or not text.strip():
-            return {}
-        values = {}
-        for part in text.split("&"):
-            match = _PRIMED.match(part)
-            if match is None:
-                raise ModelError(f"expected x' == expression, got {part.strip()!r}", (where,))
-            values[original_name(match.group(1))] = self.expression(match.group(2), where)
-        return values
-
-
-def _condition(parts: Sequence[sp.Basic]) -> sp.Basic | None:
-    return sp.And(*parts) if parts else None
-
-
-def _crossing(parts: list[sp.Basic]) -> tuple[sp.Expr | None, str | None, list[sp.Basic]]:
-    """Split the first conjunct ``g op 0`` off a guard (see :func:`to_spaceex`)."""
-    first = parts[0] if parts else None
-    if isinstance(first, sp.Rel) and first.rhs == 0 and first.rel_op in _SPACEEX_DIRECTION:
-        return first.lhs, _SPACEEX_DIRECTION[first.rel_op], parts[1:]
-    return None, None, parts
-
-
-def _base_component(root: ET.Element) -> ET.Element:
-    bases = [c for c in _children(root, "component") if not _children(c, "bind")]
-    if len(bases) != 1:
-        raise ModelError(f"expected one base component in the SpaceEx file, found {len(bases)}")
-    return bases[0]
-
-
-def _bound_values(root: ET.Element, base: str) -> dict[str, float]:
-    """The numbers the network components bind to the base component's parameters."""
-    values = {}
-    for network in _children(root, "component"):
-        for bind in _children(network, "bind"):
-            if bind.get("component") != base:
-                continue
-            for item in _children(bind, "map"):
-                key = item.get("key")
-                if key is None:  # not a binding of a name
-                    continue
-                try:
-                    values[key] = float((item.text or "").strip())
-                except ValueError:
-                    continue
-    return values
-
-
-def from_spaceex(text: str) -> SpaceExModel:
-    """Read back a SpaceEx file written by :func:`to_spaceex`.
-
-    The XML is parsed with :mod:`xml.etree.ElementTree` (a document type declaration is
-    refused), every expression with :func:`~hybridrill.symbolic.expressions.parse_expression` after
-    mapping ``^`` to ``**``; ``&`` separates conjuncts and ``==`` is an equation. Names are
-    mapped back with :func:`original_name` and :func:`original_label`; the variable ``t`` is
-    hybridrill's time (:data:`hybridrill.t`). A guard's first conjunct is read as the crossing.
-
-    Parameters
-    ----------
-    text : str
-        The XML text.
+def to_spaceex_config(
+    automaton: Automaton, *, t_start: float = 0.0, t_end: float | None = None
+) -> str:
+    """The SpaceEx configuration (``.cfg``) that goes with :func:`to_spaceex`'s file: the
+    system ``system``, ``initially`` the initial mode and state, and, given ``t_end``, the
+    time horizon ``t_end - t_start``.
 
     Returns
     -------
-    SpaceExModel
+    str
+    """
+    document = _SpaceExDocument(automaton)
+    lines = ['system = "system"', f'initially = "{document.initially(t_start)}"']
+    if t_end is not None:
+        lines.append(f"time-horizon = {float(t_end) - float(t_start)!r}")
+    return "\n".join(lines) + "\n"
+
+
+def network_to_spaceex(document: Document) -> str:
+    """A SpaceEx document as it was read (:func:`~hybridrill.io.spaceex.read_document`): its
+    base and network components, binds and maps, written again, so that a model imported
+    from SpaceEx is exported as the network it was, not as the product of its locations.
+
+    Returns
+    -------
+    str
+        The XML text.
 
     Raises
     ------
     ModelError
-        If the text is not well-formed XML, not an ``sspaceex`` document with one base
-        component, or has an expression that does not parse.
+        If an expression uses what :func:`to_spaceex` refuses (a function other than
+        ``+ - * /`` and integer powers), naming the component and the element.
     """
-    if "<!DOCTYPE" in text or "<!ENTITY" in text:
-        raise ModelError("a SpaceEx file with a document type declaration is refused")
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise ModelError(f"the SpaceEx file is not well-formed XML: {exc}") from None
-    if _local(root.tag) != "sspaceex":
-        raise ModelError(f"expected an <sspaceex> document, got <{_local(root.tag)}>")
-    base = _base_component(root)
-    name = base.get("id", "")
-    params = _children(base, "param")
-    reals = [p.get("name", "") for p in params if p.get("type") == "real"]
-    constants = {p.get("name", "") for p in params if p.get("dynamics") == "const"}
-    labels = tuple(original_label(p.get("name", "")) for p in params if p.get("type") == "label")
-    time = "t" in reals and "t" not in constants
-    symbols = {n: sp.Symbol(original_name(n)) for n in reals if n != "t"}
-    symbols["t"] = TIME
-    reader = _SpaceExReader(symbols)
-    bound = _bound_values(root, name)
-    parameters = {original_name(n): bound.get(n) for n in reals if n in constants}
-    variables = tuple(original_name(n) for n in reals if n not in constants and n != "t")
+    root = ET.Element("sspaceex", xmlns=SPACEEX_NAMESPACE, version="0.2", math="SpaceEx")
+    root.append(ET.Comment(" exported by hybridrill: the SpaceEx network as it was read "))
+    for component in document.components.values():
+        element = ET.SubElement(root, "component", id=component.id)
+        for param in component.params.values():
+            attributes = {"name": param.name, "type": param.kind, "local": str(param.local).lower()}
+            if param.kind == "real":
+                attributes.update(d1="1", d2="1", dynamics="const" if param.const else "any")
+            ET.SubElement(element, "param", attributes)
+        if isinstance(component, NetworkComponent):
+            for bind in component.binds:
+                ends = {"component": bind.component, "as": bind.name}
+                item = ET.SubElement(element, "bind", ends)
+                for key, text in bind.maps.items():
+                    ET.SubElement(item, "map", key=key).text = text
+        else:
+            _base_component(element, component)
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, "unicode") + "\n"
 
-    locations, by_id = {}, {}
-    for element in _children(base, "location"):
-        lid, lname = element.get("id", ""), element.get("name", "")
-        where = f"location {lname}"
-        flow = reader.assignments(_text(element, "flow"), where)
-        flow.pop("t", None)
-        invariant = _condition(reader.conjuncts(_text(element, "invariant"), where))
-        locations[lname] = by_id[lid] = SpaceExLocation(lid, lname, flow, invariant)
 
-    transitions = []
-    for element in _children(base, "transition"):
-        source, target = (by_id.get(element.get(end, "")) for end in ("source", "target"))
-        if source is None or target is None:
-            raise ModelError("a transition names a location id that does not exist")
-        label = _text(element, "label")
-        where = f"transition {label or source.name + '->' + target.name}"
-        guard, direction, rest = _crossing(reader.conjuncts(_text(element, "guard"), where))
-        transitions.append(
-            SpaceExTransition(
-                source.name,
-                target.name,
-                original_label(label.strip()) if label else None,
-                guard,
-                direction,
-                _condition(rest),
-                reader.assignments(_text(element, "assignment"), where),
+def _base_component(element: ET.Element, component: BaseComponent) -> None:
+    """The locations and transitions of a base component read from SpaceEx."""
+    write = _SpaceExWriter({name: name for name in component.params})
+    ids = {name: str(i) for i, name in enumerate(component.locations, start=1)}
+
+    def conjunction(relations: Sequence[sp.Basic], where: str) -> str:
+        return " & ".join(atom for r in relations for atom in write.conjuncts(r, where))
+
+    for location in component.locations.values():
+        where = f"location {location.name!r} of component {component.id!r}"
+        item = ET.SubElement(element, "location", id=ids[location.name], name=location.name)
+        if location.invariant:
+            ET.SubElement(item, "invariant").text = conjunction(
+                location.invariant, f"the invariant of {where}"
             )
-        )
-    return SpaceExModel(name, variables, parameters, labels, locations, tuple(transitions), time)
+        flows = [
+            f"{v}' == {write.expression(e, f'the flow of {v!r} in {where}')}"
+            for v, e in location.flow.items()
+        ]
+        if location.urgent or flows:
+            ET.SubElement(item, "flow").text = "false" if location.urgent else " & ".join(flows)
+    for transition in component.transitions:
+        where = f"transition {transition.source}->{transition.target} of {component.id!r}"
+        ends = {"source": ids[transition.source], "target": ids[transition.target]}
+        item = ET.SubElement(element, "transition", ends)
+        if transition.label is not None:
+            ET.SubElement(item, "label").text = transition.label
+        if transition.guard:
+            guard = conjunction(transition.guard, f"the guard of {where}")
+            ET.SubElement(item, "guard").text = guard
+        if transition.reset:
+            ET.SubElement(item, "assignment").text = " & ".join(
+                f"{v}' == {write.expression(e, f'the reset of {v!r} by {where}')}"
+                for v, e in transition.reset.items()
+            )
 
 
-def _text(element: ET.Element, tag: str) -> str | None:
-    found = _children(element, tag)
-    return found[0].text if found else None
+def spaceex_config(model: Model) -> str:
+    """The SpaceEx configuration (``.cfg``) of :func:`export`'s SpaceEx text for ``model``:
+    for a model imported from SpaceEx, the system, initial set and horizon it was read with;
+    else :func:`to_spaceex_config` of its automaton, start and end times."""
+    if isinstance(model, SpaceExImport):
+        lines = [f'system = "{model.system}"', f'initially = "{model.initially}"']
+        if model.t_end is not None:
+            lines.append(f"time-horizon = {model.t_end!r}")
+        return "\n".join(lines) + "\n"
+    return to_spaceex_config(model.automaton, t_start=model.t_start, t_end=model.t_end)
 
 
 # -- LaTeX -------------------------------------------------------------------------------------

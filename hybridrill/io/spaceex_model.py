@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import keyword
 import os
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -93,11 +94,18 @@ class SpaceExImport(Model):
         settles in one ends there.
     inputs : tuple of str
         The parameters that are SpaceEx inputs (variables bounded only by invariants).
+    document : Document
+        The SpaceEx file as read (the export writes it again).
+    system, initially : str
+        The configuration's ``system`` and ``initially``.
     """
 
     boundaries: Mapping[str, str] = dataclasses.field(default_factory=dict)
     urgent: tuple[str, ...] = ()
     inputs: tuple[str, ...] = ()
+    document: Document | None = None
+    system: str = ""
+    initially: str = ""
 
     def simulate(self, **kwargs) -> Result:  # type: ignore[override]
         """Simulate; see :meth:`Model.simulate`. A run that reaches an invariant's boundary
@@ -200,6 +208,7 @@ class _Builder:
         self.boundaries: dict[str, str] = {}
         self.edges: list[Edge] = []
         labels: set[str] = set()
+        self.counts = Counter(t.label for t in transitions if t.label is not None)
         for transition in transitions:
             self._transition(transition, labels)
         for vector in vectors:
@@ -266,6 +275,15 @@ class _Builder:
         labels.add(label)
         return label
 
+    def _edge_name(self, transition: JointTransition) -> str:
+        """The label of the transition if no other has it, else ``SOURCE->TARGET`` and the
+        label (``charging->discharging_hop``)."""
+        label = None if transition.label is None else transition.label.rsplit(".", 1)[-1]
+        if label is not None and self.counts[transition.label] == 1:
+            return label
+        name = f"{self.names[transition.source]}->{self.names[transition.target]}"
+        return name if label is None else f"{name}_{label}"
+
     def _transition(self, transition: JointTransition, labels: set[str]) -> None:
         reset = {str(self.named(sp.Symbol(k))): self.named(v) for k, v in transition.reset.items()}
         reset = {k: v for k, v in reset.items() if v != sp.Symbol(k)}
@@ -289,9 +307,7 @@ class _Builder:
             if r not in inside and (r.free_symbols & {sp.Symbol(s) for s in self.states})
         ]
         condition = relax(sp.And(*kept), sp.Float(CONDITION_TOL)) if kept else None
-        name = f"{self.names[transition.source]}->{self.names[transition.target]}"
-        if transition.label is not None:
-            name += f"_{transition.label.rsplit('.', 1)[-1]}"
+        name = self._edge_name(transition)
         source, target = self.names[transition.source], self.names[transition.target]
         if not triggers:
             self.parameters[ALWAYS] = 1.0
@@ -434,6 +450,9 @@ def loads_spaceex(
         source=source,
         boundaries=builder.boundaries,
         urgent=tuple(builder.urgent),
+        document=document,
+        system=config.system,
+        initially=config.initially or "",
         inputs=tuple(table[n] for n in inputs),
     )
 
