@@ -278,11 +278,11 @@ class _Builder:
     def _edge_name(self, transition: JointTransition) -> str:
         """The label of the transition if no other has it, else ``SOURCE->TARGET`` and the
         label (``charging->discharging_hop``)."""
-        label = None if transition.label is None else transition.label.rsplit(".", 1)[-1]
-        if label is not None and self.counts[transition.label] == 1:
-            return label
         name = f"{self.names[transition.source]}->{self.names[transition.target]}"
-        return name if label is None else f"{name}_{label}"
+        if transition.label is None:
+            return name
+        label = transition.label.rsplit(".", 1)[-1]
+        return label if self.counts[transition.label] == 1 else f"{name}_{label}"
 
     def _transition(self, transition: JointTransition, labels: set[str]) -> None:
         reset = {str(self.named(sp.Symbol(k))): self.named(v) for k, v in transition.reset.items()}
