@@ -334,3 +334,71 @@ def test_platoon_breaks_communication_at_t_5_with_the_input_at_its_centre():
     names = ("e1", "v1", "a1", "e2", "v2", "a2", "e3", "v3", "a3")
     assert np.allclose([r.final_state[n] for n in names], second.y[:, -1], rtol=0, atol=1e-7)
     assert r.final_state["break_pattern_t"] == pytest.approx(0.01)  # reset to 0 at the switch
+
+
+NAV_CELLS = {  # (column, row) of the unit cells of nav04 -> location, acceleration target
+    (0, 2): ("loc9", None),
+    (1, 2): ("loc5", (1.2, -0.1)),
+    (2, 2): ("loc7", (0.1, -1.2)),
+    (0, 1): ("loc1", (1.2, -0.1)),
+    (1, 1): ("loc4", (1.2, -0.1)),
+    (2, 1): ("loc6", (0.1, -1.2)),
+    (0, 0): ("loc2", (0.777821, 0.777821)),
+    (1, 0): ("loc3", (0.777821, 0.777821)),
+    (2, 0): ("loc8", None),
+}
+
+
+def _line(i, k):
+    """The event of the grid line ``x_i = k``."""
+
+    def event(t, y):
+        return y[i] - k
+
+    event.terminal, event.direction = True, 0
+    return event
+
+
+def navigate(x, t_end):
+    """An independent navigator: the cell from the position (and the direction of motion on
+    a grid line), v' = A v + b of the cell, stopped in the two cells without flow."""
+    a = np.array([[-1.2, 0.1], [0.1, -1.2]])
+    t, x, times, cells = 0.0, np.array(x, float), [], []
+    while t < t_end:
+        ahead = x[:2] + 1e-9 * np.sign(x[2:])
+        cell = NAV_CELLS[tuple(int(c) for c in np.floor(ahead))]
+        cells.append(cell[0])
+        if cell[1] is None:
+            break
+        b = np.array(cell[1])
+
+        lines = [_line(i, k) for i in (0, 1) for k in (1, 2) if abs(x[i] - k) > 1e-9]
+        sol = solve_ivp(
+            lambda t, y, b=b: [y[2], y[3], *(a @ y[2:] + b)],
+            (t, t_end),
+            x,
+            events=lines,
+            rtol=1e-12,
+            atol=1e-13,
+            method="DOP853",
+        )
+        t, x = sol.t[-1], sol.y[:, -1]
+        if sol.status == 1:
+            times.append(t)
+    return np.array(times), cells, x
+
+
+@pytest.mark.parametrize("x2", [None, 0.25])
+def test_navigation_crosses_the_cells_of_an_independent_navigator(x2):
+    cfg = (DATA / "nav04.cfg").read_text()
+    if x2 is not None:  # a start off the diagonal, which the file's leads into a corner
+        cfg = cfg.replace("0.5<=x2<=0.5", f"{x2}<=x2<={x2}")
+    model = loads_spaceex((DATA / "nav04.xml").read_text(), cfg)
+    r = model.simulate(**TIGHT)
+    start = [0.5, 0.5 if x2 is None else x2, 0.0, 0.0]
+    times, cells, x = navigate(start, 10.0)
+    visits = [v for v in r.trace if v.t_end > v.t_start or v is r.trace[len(r.trace) - 1]]
+    assert [v.label["main"] for v in visits] == cells
+    assert np.allclose([v.t_start for v in visits[1:]], times, rtol=0, atol=1e-8)
+    state = [r.final_state[n] for n in ("x1", "x2", "v1", "v2")]
+    assert np.allclose(state, x, rtol=0, atol=1e-7)

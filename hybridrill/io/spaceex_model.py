@@ -43,7 +43,7 @@ from ..errors import ModelError, ModelFileError, SimulationStopped, SolverError
 from ..model import Model
 from ..reading import MAX_MODEL_BYTES, read_limited
 from ..result import Result
-from ..symbolic import relax
+from ..symbolic import magnitude, relax
 from ..symbolic.expressions import is_valid_name
 from .spaceex import Document, Relation, read_document
 from .spaceex_cfg import read_config
@@ -185,6 +185,48 @@ def _outward(relation: Relation) -> tuple[sp.Expr, str] | None:
     return g, "rising" if direction == "falling" else "falling"
 
 
+TOL = sp.Float(CONDITION_TOL)
+
+
+def _through(g: sp.Expr, bounds: set[Relation]) -> str | None:
+    """The direction in which ``g`` crosses zero out of one of ``bounds`` (the source
+    location's invariant) whose surface it is (``x1 == 1`` on ``x1 <= 1``: rising); ``None``
+    if it is on none."""
+    for bound in bounds:
+        outward = _outward(bound) if bound is not sp.false else None
+        if outward is None:
+            continue
+        if sp.expand(outward[0] - g) == 0:
+            return outward[1]
+        if sp.expand(outward[0] + g) == 0:
+            return "falling" if outward[1] == "rising" else "rising"
+    return None
+
+
+def _slack(relation: Relation) -> sp.Expr:
+    """The tolerance of a comparison ``a op b``: ``tol*(1 + |a| + |b|)`` (as :func:`relax`)."""
+    return TOL * (1 + magnitude(relation.lhs) + magnitude(relation.rhs))
+
+
+def _with_margin(relation: Relation) -> sp.Basic:
+    """A comparison that holds by more than its tolerance (an equality never does)."""
+    g, direction = _surface(relation)
+    if direction == "either":
+        return sp.false
+    return sp.Le(g, -_slack(relation)) if direction == "falling" else sp.Ge(g, _slack(relation))
+
+
+def _enabled(trigger: Relation, others: Sequence[Relation]) -> sp.Basic:
+    """The condition of the edge that watches ``trigger``: at its crossing (the trigger
+    within its tolerance of its surface) the other conjuncts hold within theirs; anywhere
+    else (the entry of a location where the trigger is past its surface) they hold by more
+    than theirs, so that a conjunct the state sits on (``x1 == 1`` just crossed) does not
+    send it back at once."""
+    g, _ = _surface(trigger)
+    crossing = sp.And(sp.Le(sp.Abs(g), _slack(trigger)), *(relax(r, TOL) for r in others))
+    return sp.Or(crossing, sp.And(*(_with_margin(r) for r in others)))
+
+
 class _Builder:
     """The automaton of a composed network, in hybridrill names."""
 
@@ -301,15 +343,15 @@ class _Builder:
             if relation not in kept:
                 kept.append(relation)
         inside = set(self.invariant(transition.source))
-        triggers = [
-            r
-            for r in kept
-            if r not in inside and (r.free_symbols & {sp.Symbol(s) for s in self.states})
-        ]
-        condition = relax(sp.And(*kept), sp.Float(CONDITION_TOL)) if kept else None
+        states = {sp.Symbol(s) for s in self.states}
+        triggers = [r for r in kept if r not in inside and r.free_symbols & states]
+        equalities = [r for r in triggers if isinstance(r, sp.Eq)]
+        if equalities:  # the guard lies on their surfaces: only crossing them reaches it
+            triggers = equalities
         name = self._edge_name(transition)
         source, target = self.names[transition.source], self.names[transition.target]
         if not triggers:
+            condition = relax(sp.And(*kept), TOL) if kept else None
             self.parameters[ALWAYS] = 1.0
             self.edges.append(
                 Edge(
@@ -325,6 +367,8 @@ class _Builder:
             return
         for relation in triggers:
             g, direction = _surface(relation)
+            if direction == "either":  # on a bound of the source: crossed outwards
+                direction = _through(g, inside) or direction
             self.edges.append(
                 Edge(
                     source,
@@ -333,7 +377,7 @@ class _Builder:
                     direction,
                     reset,
                     name=self._label(name, labels),
-                    condition=condition,
+                    condition=_enabled(relation, [r for r in kept if r is not relation]),
                 )
             )
 
