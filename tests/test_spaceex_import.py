@@ -26,6 +26,13 @@ def jumps(result):
     return np.array(result.trace.transition_times)
 
 
+def integrate(rhs, span, y0, events=None):
+    """``y' = rhs(y)`` over ``span`` by scipy's DOP853 at rtol 1e-12, atol 1e-13."""
+    return solve_ivp(
+        lambda t, y: rhs(y), span, y0, events=events, method="DOP853", rtol=1e-12, atol=1e-13
+    )
+
+
 def reference(modes, mode, y0, t_end):
     """An event loop: ``modes[m] = (rhs, [(event, direction, next mode, reset)])``; returns
     the jump times, the modes visited and the final state."""
@@ -37,15 +44,7 @@ def reference(modes, mode, y0, t_end):
             fn = (lambda e: lambda t, y: e(y))(event)
             fn.terminal, fn.direction = True, direction
             fns.append(fn)
-        sol = solve_ivp(
-            lambda t, y, f=rhs: f(y),
-            (t, t_end),
-            y,
-            events=fns,
-            rtol=1e-12,
-            atol=1e-13,
-            method="DOP853",
-        )
+        sol = integrate(rhs, (t, t_end), y, fns)
         t, y = sol.t[-1], sol.y[:, -1]
         hit = [k for k, te in enumerate(sol.t_events) if len(te)]
         if not hit or not events:
@@ -121,7 +120,7 @@ def test_continuous_models_match_solve_ivp(name, rhs, y0, t_end):
     model = load(name)
     assert list(model.automaton.initial_state.values()) == pytest.approx(y0)
     r = model.simulate(t_end=t_end, **TIGHT)
-    ref = solve_ivp(lambda t, y: rhs(y), (0, t_end), y0, method="DOP853", rtol=1e-12, atol=1e-13)
+    ref = integrate(rhs, (0, t_end), y0)
     assert np.allclose(list(r.final_state.values()), ref.y[:, -1], rtol=0, atol=1e-7)
 
 
@@ -320,17 +319,8 @@ def test_platoon_breaks_communication_at_t_5_with_the_input_at_its_centre():
 
         return rhs
 
-    first = solve_ivp(
-        lambda t, y: flow(comm, -4.0)(y), (0, 5), [0.0] * 9, rtol=1e-12, atol=1e-13, method="DOP853"
-    )
-    second = solve_ivp(
-        lambda t, y: flow(cut, -4.0)(y),
-        (5, 5.01),
-        first.y[:, -1],
-        rtol=1e-12,
-        atol=1e-13,
-        method="DOP853",
-    )
+    first = integrate(flow(comm, -4.0), (0, 5), [0.0] * 9)
+    second = integrate(flow(cut, -4.0), (5, 5.01), first.y[:, -1])
     names = ("e1", "v1", "a1", "e2", "v2", "a2", "e3", "v3", "a3")
     assert np.allclose([r.final_state[n] for n in names], second.y[:, -1], rtol=0, atol=1e-7)
     assert r.final_state["break_pattern_t"] == pytest.approx(0.01)  # reset to 0 at the switch
@@ -373,15 +363,7 @@ def navigate(x, t_end):
         b = np.array(cell[1])
 
         lines = [_line(i, k) for i in (0, 1) for k in (1, 2) if abs(x[i] - k) > 1e-9]
-        sol = solve_ivp(
-            lambda t, y, b=b: [y[2], y[3], *(a @ y[2:] + b)],
-            (t, t_end),
-            x,
-            events=lines,
-            rtol=1e-12,
-            atol=1e-13,
-            method="DOP853",
-        )
+        sol = integrate(lambda y, b=b: [y[2], y[3], *(a @ y[2:] + b)], (t, t_end), x, lines)
         t, x = sol.t[-1], sol.y[:, -1]
         if sol.status == 1:
             times.append(t)

@@ -8,9 +8,11 @@ Three text formats, one function each, and :func:`export`, which picks one for a
   reset; and the port graph, one record node per component (inputs on the left, outputs on the
   right) and one arrow per connection. For a model of components :func:`export` writes both in
   one ``digraph``, as the clusters ``cluster_automaton`` and ``cluster_ports``.
-* **SpaceEx** (:func:`to_spaceex`, read back by :func:`from_spaceex`): the automaton in the
-  SpaceEx model format (``sspaceex`` XML), a base component and a network component ``system``
-  that binds the parameters to their default values. SpaceEx can express only polynomial
+* **SpaceEx** (:func:`to_spaceex`, its configuration :func:`to_spaceex_config`; read back as
+  a model by :mod:`hybridrill.io.spaceex_model`): the automaton in the SpaceEx model format
+  (``sspaceex`` XML), a base component and a network component ``system`` that binds the
+  parameters to their default values; a model imported from SpaceEx is written as the network
+  it was read from (:func:`network_to_spaceex`). SpaceEx can express only polynomial
   arithmetic here; anything else is refused with a :class:`~hybridrill.errors.ModelError` that
   names the mode (or edge), the state and the function.
 * **LaTeX** (:func:`to_latex`): a standalone document (``amsmath``) listing each mode's flows
@@ -35,12 +37,11 @@ Examples
 >>> ball = HybridAutomaton(["h", "v"], [Mode("fall", {"h": "v", "v": "-g"})],
 ...                        [Edge("fall", "fall", "h", "falling", reset={"v": "-e*v"})],
 ...                        parameters={"g": 9.81, "e": 0.8})
->>> back = from_spaceex(to_spaceex(ball))
->>> back.locations["fall"].flow
-{'h': v, 'v': -g}
->>> edge = back.transitions[0]
->>> edge.label, edge.guard, edge.direction, edge.reset
-('fall->fall', h, 'falling', {'v': -e*v})
+>>> print(to_spaceex_config(ball, t_end=3.0))
+system = "system"
+initially = "loc(automaton)==fall & h==0.0 & v==0.0"
+time-horizon = 3.0
+<BLANKLINE>
 """
 
 from __future__ import annotations

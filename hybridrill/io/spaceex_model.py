@@ -8,9 +8,12 @@
 * a transition is taken as soon as it is **enabled**: its guard holds and the target's
   invariant admits the state after its reset. Each comparison of that conjunction that can
   become true while the source location's invariant holds is a guard surface crossed towards
-  it (``x >= 5``: ``x - 5`` rising; ``x == 5``: either way), with the whole conjunction as the
-  edge's condition; hybridrill's entry rule fires it at once where it already holds. A
-  transition enabled wherever its source is (a guard ``true``) fires at entry;
+  it (``x >= 5``: ``x - 5`` rising; ``x == 5``: either way, or out through the bound of the
+  source it lies on); a conjunction with equalities lies on their surfaces, and only they are
+  crossed. The edge's condition is the rest of the conjunction: within its tolerance at the
+  crossing, by more than its tolerance where the edge fires at the entry of a location
+  (hybridrill's entry rule), so that a state on a bound it has just crossed does not go back
+  at once. A transition enabled wherever its source is (a guard ``true``) fires at entry;
 * the edge's condition is tested with a tolerance relative to the scale of its terms
   (:func:`hybridrill.symbolic.relax`, as the invariants are), so that a crossing located a
   rounding error short of a bound does not block the transition;
@@ -35,6 +38,7 @@ import os
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import sympy as sp
 
@@ -107,7 +111,7 @@ class SpaceExImport(Model):
     system: str = ""
     initially: str = ""
 
-    def simulate(self, **kwargs) -> Result:  # type: ignore[override]
+    def simulate(self, **kwargs: Any) -> Result:
         """Simulate; see :meth:`Model.simulate`. A run that reaches an invariant's boundary
         raises :class:`BlockedError`."""
         try:
@@ -116,7 +120,9 @@ class SpaceExImport(Model):
             raise self._blocked(exc.result) or exc from None
         return result
 
-    def simulate_many(self, parameter_sets, **kwargs) -> list[Result]:  # type: ignore[override]
+    def simulate_many(
+        self, parameter_sets: Sequence[Mapping[str, float]], **kwargs: Any
+    ) -> list[Result]:
         """Simulate many points; see :meth:`Model.simulate_many`. A blocked run is returned
         with the status ``blocked``."""
         results = super().simulate_many(parameter_sets, **kwargs)
@@ -224,6 +230,8 @@ def _enabled(trigger: Relation, others: Sequence[Relation]) -> sp.Basic:
     send it back at once."""
     g, _ = _surface(trigger)
     crossing = sp.And(sp.Le(sp.Abs(g), _slack(trigger)), *(relax(r, TOL) for r in others))
+    if isinstance(trigger, sp.Eq):  # the condition lies on its surface: only a crossing
+        return crossing
     return sp.Or(crossing, sp.And(*(_with_margin(r) for r in others)))
 
 
