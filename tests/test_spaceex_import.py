@@ -384,3 +384,22 @@ def test_navigation_crosses_the_cells_of_an_independent_navigator(x2):
     assert np.allclose([v.t_start for v in visits[1:]], times, rtol=0, atol=1e-8)
     state = [r.final_state[n] for n in ("x1", "x2", "v1", "v2")]
     assert np.allclose(state, x, rtol=0, atol=1e-7)
+
+
+def test_hostile_networks_are_refused_naming_the_bind():
+    cfg = 'system = "a"\ninitially = "x == 0"\n'
+    cycle = (
+        '<sspaceex><component id="a"><param name="x" type="real" dynamics="any"/>'
+        '<bind component="b" as="i"><map key="x">x</map></bind></component>'
+        '<component id="b"><param name="x" type="real" dynamics="any"/>'
+        '<bind component="a" as="j"><map key="x">x</map></bind></component></sspaceex>'
+    )
+    with pytest.raises(ModelError, match=r"component 'b' bind 'j': the binds form a cycle"):
+        loads_spaceex(cycle, cfg)
+    unknown = cycle.replace('component="a" as="j"', 'component="c" as="j"')
+    with pytest.raises(ModelError, match="unknown component 'c'"):
+        loads_spaceex(unknown, cfg)
+    with pytest.raises(ModelError, match="document type declaration"):
+        loads_spaceex('<!DOCTYPE s [<!ENTITY e "x">]>' + cycle, cfg)
+    with pytest.raises(ModelError, match="system 'nope' is not a component"):
+        loads_spaceex(cycle, cfg.replace('"a"', '"nope"'))

@@ -21,6 +21,7 @@ transitions are built, at most :data:`MAX_LOCATIONS`.
 from __future__ import annotations
 
 import itertools
+import math
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -30,10 +31,22 @@ import sympy as sp
 from ..errors import ModelFileError
 from .spaceex import BaseComponent, Document, NetworkComponent, Relation, Transition
 
-__all__ = ["MAX_LOCATIONS", "Instance", "JointTransition", "instantiate", "product"]
+__all__ = [
+    "MAX_LOCATIONS",
+    "MAX_INSTANCES",
+    "MAX_TRANSITIONS",
+    "Instance",
+    "JointTransition",
+    "instantiate",
+    "product",
+]
 
 MAX_LOCATIONS = 10_000
 """The most locations of a network composed; beyond, the model is refused."""
+MAX_INSTANCES = 1_000
+"""The most instances of base components in a network."""
+MAX_TRANSITIONS = 100_000
+"""The most joint transitions of a network composed; beyond, the model is refused."""
 
 
 @dataclass(frozen=True)
@@ -103,18 +116,27 @@ def instantiate(document: Document, system: str) -> tuple[list[Instance], dict[s
     found: list[Instance] = []
     numbers: dict[str, float] = {}
 
-    def visit(component: BaseComponent | NetworkComponent, path: str, scope: dict) -> None:
-        if len(found) > MAX_LOCATIONS:
-            raise ModelFileError("the network has too many instances", (), document.source)
+    def visit(
+        component: BaseComponent | NetworkComponent, path: str, scope: dict, inside: tuple
+    ) -> None:
+        if len(found) > MAX_INSTANCES:
+            raise ModelFileError(
+                f"the network has more than {MAX_INSTANCES} instances", (), document.source
+            )
         if isinstance(component, BaseComponent):
             found.append(Instance(path or component.id, component, scope))
             return
         for bind in component.binds:
             where = f"component {component.id!r} bind {bind.name!r}"
             child = components.get(bind.component)
-            if child is None or bind.component == component.id:
+            if child is None:
                 raise ModelFileError(
                     f"{where}: unknown component {bind.component!r}", (), document.source
+                )
+            if child.id in inside:
+                cycle = " -> ".join([*inside, child.id])
+                raise ModelFileError(
+                    f"{where}: the binds form a cycle ({cycle})", (), document.source
                 )
             inner = f"{path}.{bind.name}" if path else bind.name
             child_scope: dict[str, str] = {}
@@ -140,9 +162,9 @@ def instantiate(document: Document, system: str) -> tuple[list[Instance], dict[s
                     )
             for name in child.params:
                 child_scope.setdefault(name, f"{inner}.{name}")
-            visit(child, inner, child_scope)
+            visit(child, inner, child_scope, (*inside, child.id))
 
-    visit(top, "", {name: name for name in top.params})
+    visit(top, "", {name: name for name in top.params}, (top.id,))
     return found, numbers
 
 
@@ -186,6 +208,11 @@ def _leaving(instances: Sequence[Instance], vector: tuple[str, ...]) -> list[Joi
             local = [(index, tr) for tr in out if tr.label and instance.scope[tr.label] == label]
             by_label.setdefault(label, []).append(local)
     for label in sorted(by_label):
+        count = math.prod(len(moves) for moves in by_label[label])
+        if len(joint) + count > MAX_TRANSITIONS:
+            raise ModelFileError(
+                f"more than {MAX_TRANSITIONS} joint transitions leave one location of the network"
+            )
         for moves in itertools.product(*by_label[label]):
             joint.append(_joint(instances, vector, list(moves)))
     return joint
@@ -202,10 +229,15 @@ def product(
     ModelFileError
         If more than :data:`MAX_LOCATIONS` location vectors are reachable.
     """
-    vectors, seen, edges = [initial], {initial}, []
+    vectors, seen = [initial], {initial}
+    edges: list[JointTransition] = []
     queue = deque(vectors)
     while queue:
         for transition in _leaving(instances, queue.popleft()):
+            if len(edges) >= MAX_TRANSITIONS:
+                raise ModelFileError(
+                    f"more than {MAX_TRANSITIONS} joint transitions of the network are reachable"
+                )
             edges.append(transition)
             if transition.target not in seen:
                 if len(vectors) >= MAX_LOCATIONS:
