@@ -479,11 +479,11 @@ def loads_spaceex(
     at = {sp.Symbol(n): v for n, v in values.items()}
     at.update({sp.Symbol(n): parameters[table[n]] for n in every if table[n] in parameters})
     vector = [initial_location(instance, initial, at, cfg_source) for instance in instances]
-    vectors, transitions = product(instances, tuple(vector))
-    builder = _Builder(
-        instances, vectors, transitions, table, [table[s] for s in states], parameters, source
-    )
     try:
+        vectors, transitions = product(instances, tuple(vector))
+        builder = _Builder(
+            instances, vectors, transitions, table, [table[s] for s in states], parameters, source
+        )
         automaton = HybridAutomaton(
             [table[s] for s in states],
             builder.modes,
