@@ -262,6 +262,10 @@ def test_gearbox_meshes_after_the_impacts_of_an_independent_event_loop():
 def test_rendezvous_enters_p3_at_x_minus_100_and_blocks_at_t_200():
     model = load("rendezvous_SRNA01")
     assert model.automaton.initial_mode == "P2"  # no loc() in initially: P2's invariant holds
+    cfg = (DATA / "rendezvous_SRNA01.cfg").read_text()
+    named = cfg.replace('vy==0 & t==0"', 'vy==0 & t==0 & loc()==P3"')  # the file's comment
+    xml = (DATA / "rendezvous_SRNA01.xml").read_text()
+    assert loads_spaceex(xml, named).automaton.initial_mode == "P3"
     with pytest.raises(BlockedError, match=r"location 'P3' \(t_ <= 200\)") as info:
         model.simulate(**TIGHT)
     r = info.value.result

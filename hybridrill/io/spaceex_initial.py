@@ -79,6 +79,8 @@ def read_initial_set(config: Config, instances: Sequence[Instance], names: set[s
         text = part.replace(" ", "")
         if text.startswith("loc("):
             inside, _, location = text[4:].partition(")==")
+            if not inside and len(paths) == 1:  # loc() of a system that is one component
+                inside = next(iter(paths))
             if inside not in paths or not location:
                 raise ModelFileError(
                     f"{part!r}: expected loc(INSTANCE)==LOCATION with an instance of "
