@@ -161,7 +161,7 @@ def _with_file(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     parser.add_argument("--cfg", metavar="CFG", help="the configuration of a SpaceEx model")
     parser.add_argument(
         "--initial",
-        default="centre",
+        default="centre",  # the default of load_model, which _read leaves to it
         metavar="POINT",
         help="the point of a SpaceEx model's initial set: centre (default), corner:K or "
         "random:SEED",
@@ -171,7 +171,10 @@ def _with_file(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
 
 def _read(args):
     """The model of ``args.model`` (with ``--cfg`` and ``--initial`` for SpaceEx)."""
-    return load_model(args.model, cfg=args.cfg, point=args.initial)
+    given = {"cfg": args.cfg} if args.cfg is not None else {}
+    if args.initial != "centre":
+        given["point"] = args.initial
+    return load_model(args.model, **given)
 
 
 def _with_backend(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:

@@ -112,8 +112,11 @@ def load_model(
                 name,
             )
         return load_spaceex(name, cfg, point=point)
-    if cfg is not None:
-        raise ModelFileError("--cfg goes with a SpaceEx model (.xml), not a TOML file", (), name)
+    if cfg is not None or point != "centre":
+        option = "--cfg" if cfg is not None else "--initial"
+        raise ModelFileError(
+            f"{option} goes with a SpaceEx model (.xml), not a TOML file", (), name
+        )
     raw = read_limited(name, MAX_MODEL_BYTES, "the model file")
     try:
         text = raw.decode("utf-8")
