@@ -407,3 +407,23 @@ def test_hostile_networks_are_refused_naming_the_bind():
         loads_spaceex('<!DOCTYPE s [<!ENTITY e "x">]>' + cycle, cfg)
     with pytest.raises(ModelError, match="system 'nope' is not a component"):
         loads_spaceex(cycle, cfg.replace('"a"', '"nope"'))
+
+
+def test_a_transition_enabled_everywhere_fires_at_entry_and_an_urgent_location_is_left():
+    params = '<param name="x" type="real" local="false" dynamics="any"/>'
+    body = (
+        '<location id="1" name="a"><flow>x\' == 1</flow></location>'
+        '<location id="2" name="u"><flow>false</flow></location>'
+        '<location id="3" name="b"><flow>x\' == -1</flow></location>'
+        '<transition source="1" target="2"><guard>x &gt;= 1</guard></transition>'
+        '<transition source="2" target="3"><guard>true</guard><assignment>x := 2*x</assignment>'
+        "</transition>"
+    )
+    xml = (
+        f'<sspaceex><component id="b">{params}{body}</component>'
+        '<component id="s"><param name="x" type="real" dynamics="any"/>'
+        '<bind component="b" as="i"><map key="x">x</map></bind></component></sspaceex>'
+    )
+    r = loads_spaceex(xml, 'system = "s"\ninitially = "loc(i)==a & x == 0"\n').simulate(t_end=3.0)
+    assert r.trace.modes == ["a", "u", "b"] and jumps(r) == pytest.approx([1.0, 1.0])
+    assert r.final_state["x"] == pytest.approx(2.0 - 2.0)  # doubled at t = 1, then x' = -1
