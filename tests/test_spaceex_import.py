@@ -427,3 +427,13 @@ def test_a_transition_enabled_everywhere_fires_at_entry_and_an_urgent_location_i
     r = loads_spaceex(xml, 'system = "s"\ninitially = "loc(i)==a & x == 0"\n').simulate(t_end=3.0)
     assert r.trace.modes == ["a", "u", "b"] and jumps(r) == pytest.approx([1.0, 1.0])
     assert r.final_state["x"] == pytest.approx(2.0 - 2.0)  # doubled at t = 1, then x' = -1
+
+
+def test_a_blocked_run_is_blocked_without_invariant_checks_and_stepping_is_refused():
+    model = load("buck_dcm_vs1")
+    with pytest.raises(BlockedError) as info:
+        model.simulate(check_invariants=False)  # the run goes on in blocked, frozen
+    assert info.value.result.status == "blocked"
+    assert info.value.result.t_final == pytest.approx(0.0375)
+    with pytest.raises(ModelError, match="solver: a SpaceEx model runs with the event-driven"):
+        model.simulate(solver="stepping", dt=1e-5)

@@ -45,6 +45,7 @@ import sympy as sp
 from ..automaton import Edge, HybridAutomaton, Mode
 from ..errors import ModelError, ModelFileError, SimulationStopped, SolverError
 from ..model import Model
+from ..options import SimulationOptions
 from ..reading import MAX_MODEL_BYTES, read_limited
 from ..result import Result
 from ..symbolic import magnitude, relax
@@ -111,6 +112,27 @@ class SpaceExImport(Model):
     system: str = ""
     initially: str = ""
 
+    def options(self, **overrides: object) -> SimulationOptions:
+        """The settings of a run; see :meth:`Model.options`.
+
+        Raises
+        ------
+        ModelError
+            For the time-stepping solver, which takes an edge at the end of the step its guard
+            crossed in, past the crossing, where the tolerances of these edges' conditions do
+            not reach.
+        """
+        options = super().options(**overrides)
+        if options.solver == "stepping":
+            raise ModelError(
+                "a SpaceEx model runs with the event-driven solver (events): its "
+                "transitions are taken where their guards are crossed, which the stepping "
+                "solver overshoots by up to a step",
+                ("solver",),
+                self.source,
+            )
+        return options
+
     def simulate(self, **kwargs: Any) -> Result:
         """Simulate; see :meth:`Model.simulate`. A run that reaches an invariant's boundary
         raises :class:`BlockedError`."""
@@ -118,6 +140,9 @@ class SpaceExImport(Model):
             result = super().simulate(**kwargs)
         except SolverError as exc:
             raise self._blocked(exc.result) or exc from None
+        blocked = self._blocked(result)  # without invariant checks the run goes on in blocked
+        if blocked is not None:
+            raise blocked
         return result
 
     def simulate_many(
@@ -133,8 +158,12 @@ class SpaceExImport(Model):
         return out
 
     def _blocked(self, result: Result) -> BlockedError | None:
-        """The stop of a run that ended in :data:`BLOCKED` or an urgent mode, else ``None``."""
-        at = f"t = {result.t_final:.12g}"
+        """The stop of a run that ended in :data:`BLOCKED` or an urgent mode, else ``None``;
+        its time is the entry there (a run without invariant checks goes on in it, frozen)."""
+        if not len(result.trace):
+            return None
+        stopped = result.trace[len(result.trace) - 1].t_start
+        at = f"t = {stopped:.12g}"
         if result.final_mode in self.urgent:
             message = (
                 f"the run entered location {result.final_mode!r} at {at}, where time cannot "
@@ -150,7 +179,10 @@ class SpaceExImport(Model):
             )
         else:
             return None
-        return BlockedError(message, dataclasses.replace(result, status="blocked", message=message))
+        return BlockedError(
+            message,
+            dataclasses.replace(result, status="blocked", message=message, t_final=stopped),
+        )
 
 
 # -- names ---------------------------------------------------------------------------------------
