@@ -15,6 +15,7 @@
                      [--window T0:T1] [--jobs N] [--scheduler ADDRESS]
                      [--backend scipy|compiled] --out results.csv [--plot map.png]
                      [--metric COLUMN] [--against OTHER.csv]
+    hybridrill sweep MODEL.xml --cfg MODEL.cfg [--initial POINT] --grid NAME=A:B:N ...
     hybridrill reproduce [navarro2004|aarsnes2018] [--out DIR]
     hybridrill --version
 
@@ -704,11 +705,6 @@ def _sweep(args) -> int:
                 f"--plot {args.plot}: a stability map needs a sweep over two grid parameters "
                 f"(--grid X=A:B:N --grid Y=A:B:N), got {len(grids)} ({names})"
             )
-    if args.cfg is not None or args.model.lower().endswith(".xml"):
-        raise ModelError(
-            f"{args.model}: sweep reads TOML model files only; run a SpaceEx model point by "
-            "point with hybridrill run MODEL.xml --cfg MODEL.cfg --set NAME=VALUE"
-        )
     model = _load(args)
     if args.plot and model.string is None and stick_modes(model) is None:
         print(
@@ -726,6 +722,8 @@ def _sweep(args) -> int:
         window=args.window,
         settings={"backend": args.backend} if args.backend else {},
         point_timeout=args.point_timeout,
+        cfg=args.cfg,
+        point=args.initial,
     )
     pending, total = len(sweep.pending()), len(sweep.points())
     bar = tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr, delay=0.5)
@@ -739,7 +737,9 @@ def _sweep(args) -> int:
             file=sys.stderr,
         )
         return interrupts.exit_code(exc)
-    _print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
+    others = {k: n for k, n in sweep.statuses().items() if k != "completed"}
+    stopped = "".join(f", {n} {status}" for status, n in others.items())  # blocked, zeno, ...
+    _print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there){stopped}")
     if args.plot:
         _sweep_map(args, model, sweep.fixed)
     return EXIT_OK

@@ -3,8 +3,9 @@
 Each grid point is one run from the model's initial state; its row (the parameters, the status,
 the classification and every drillstring metric) is appended to a CSV file as soon as the point
 finishes. Running the same sweep again resumes it: the points already in the file are skipped;
-the sweep's settings and the SHA-256 of the model file are kept beside it (``OUT.sweep.json``)
-so that a sweep with other settings, or of an edited model, does not mix its rows in. The file is
+the sweep's settings and the SHA-256 of the model file (of a SpaceEx model: and of its
+configuration, with the initial point chosen) are kept beside it (``OUT.sweep.json``) so that a
+sweep with other settings, or of an edited model, does not mix its rows in. The file is
 read as CSV (a quoted field may hold line breaks), and a sweep holds its lock (``OUT.lock``)
 while it writes it, so that two sweeps never write one file.
 A point whose run fails is recorded with its error and does not stop the sweep.
@@ -33,17 +34,21 @@ import signal
 import sys
 import threading
 import time
+from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .analysis import classify, measure_points, model_metrics, stick_modes
 from .analysis.field import STRING_METRICS
-from .errors import Interrupted, ModelError, SimulationStopped
+from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean
 from .io.files import naming, replace_atomically
+
+if TYPE_CHECKING:
+    from .model import Model
 
 try:
     import fcntl
@@ -143,14 +148,22 @@ def point_key(values: Iterable[float | str]) -> tuple[str, ...]:
 _MODELS: dict[str, Any] = {}
 
 
-def _model(path: str, parameters: Mapping[str, float] | None = None):
-    """The model of ``path``, loaded (and, through its runs, compiled) once per process; built
-    anew for new values of its structural parameters among ``parameters``."""
+def _model(
+    path: str,
+    parameters: Mapping[str, float] | None = None,
+    cfg: str | None = None,
+    point: str = "centre",
+):
+    """The model of ``path`` (a SpaceEx model: with its configuration ``cfg`` and the initial
+    point ``point``, as :func:`~hybridrill.io.modelfile.load_model` takes them), loaded (and,
+    through its runs, compiled) once per process; built anew for new values of its structural
+    parameters among ``parameters``."""
     from .io.modelfile import load_model
 
-    if path not in _MODELS:
-        _MODELS[path] = load_model(path)
-    model = _MODELS[path]
+    base = path if cfg is None and point == "centre" else f"{path}?cfg={cfg}&point={point}"
+    if base not in _MODELS:
+        _MODELS[base] = load_model(path, cfg=cfg, point=point)
+    model = _MODELS[base]
     shape = {
         k: float(v)
         for k, v in (parameters or {}).items()
@@ -158,9 +171,9 @@ def _model(path: str, parameters: Mapping[str, float] | None = None):
     }
     if not shape:
         return model
-    key = f"{path}?{sorted(shape.items())}"
+    key = f"{base}?{sorted(shape.items())}"
     if key not in _MODELS:
-        _MODELS[key] = load_model(path, parameters=shape)
+        _MODELS[key] = load_model(path, parameters=shape, cfg=cfg, point=point)
     return _MODELS[key]
 
 
@@ -170,6 +183,8 @@ def run_point(
     t_end: float | None = None,
     window: tuple[float, float] | None = None,
     settings: Mapping[str, object] | None = None,
+    cfg: str | None = None,
+    point: str = "centre",
 ) -> dict:
     """Run one point of a sweep and return its row (never raises for a failed run).
 
@@ -181,10 +196,16 @@ def run_point(
         The point's parameter values (and any fixed ``--set`` values).
     t_end, window, settings : optional
         End time, metrics window and simulation settings.
+    cfg, point : optional
+        A SpaceEx model's configuration file and initial point (``--cfg``, ``--initial``).
+
+    A run that stops early (a SpaceEx run blocked at an invariant's boundary, a Zeno run, ...)
+    is recorded with its status (``blocked``, ``zeno``, ...), its message and the metrics of
+    what it computed.
     """
     start = time.perf_counter()
     try:
-        model = _model(path, parameters)
+        model = _model(path, parameters, cfg, point)
         try:
             result = model.simulate(
                 parameters=dict(parameters), t_end=t_end, notes=False, **(settings or {})
@@ -208,6 +229,8 @@ def run_points(
     t_end: float | None = None,
     window: tuple[float, float] | None = None,
     settings: Mapping[str, object] | None = None,
+    cfg: str | None = None,
+    point: str = "centre",
 ) -> list[dict]:
     """Run a batch of points in this process and return their rows: the unit of work a sweep
     sends to a worker, so that the model is loaded and compiled (with ``backend="compiled"``:
@@ -218,11 +241,12 @@ def run_points(
     compiled calls (:func:`hybridrill.analysis.measure_points`): only the metrics come back,
     and ``wall_s`` is a point's share of the batch; a point whose run stops early is run again
     on its own (:func:`run_point`) for its diagnosis. Otherwise, or if a point of the batch is
-    invalid, each point is :func:`run_point`.
+    invalid, each point is :func:`run_point`. ``cfg`` and ``point`` are a SpaceEx model's
+    configuration and initial point, as for :func:`run_point`.
     """
     settings = dict(settings or {})
     try:
-        model = _model(path)
+        model = _model(path, None, cfg, point)
         batch = _batched(model, points, settings)
     except Exception:  # noqa: BLE001 - recorded per point below
         batch = False
@@ -235,12 +259,12 @@ def run_points(
         except Exception:  # noqa: BLE001 - a bad point: each on its own, so only it fails
             batch = False
     if not batch:
-        return [run_point(path, point, t_end, window, settings) for point in points]
+        return [run_point(path, p, t_end, window, settings, cfg, point) for p in points]
     share = runs.seconds / max(len(points), 1)
     rows = []
-    for k, (point, measured) in enumerate(zip(points, metrics)):
+    for k, (values, measured) in enumerate(zip(points, metrics)):
         if measured is None:  # stopped early: its diagnosis and partial metrics, on its own
-            rows.append(run_point(path, point, t_end, window, settings))
+            rows.append(run_point(path, values, t_end, window, settings, cfg, point))
             continue
         row: dict[str, object] = {"message": ""}
         row.update(_flatten(measured))
@@ -268,13 +292,19 @@ def _batched(model, points: Sequence[Mapping[str, float]], settings: Mapping[str
     )
 
 
-def warm(path: str, settings: Mapping[str, object] | None = None) -> None:
-    """Load the model of ``path`` and everything its compiled batches run (the engine, its
-    kernels and evaluator) into this process: a sweep's processes then start warm (the pool's
-    are forked after it; each Dask worker runs it before its first batch). It never raises:
-    what cannot be loaded now fails, and is recorded, in the points."""
+def warm(
+    path: str,
+    settings: Mapping[str, object] | None = None,
+    cfg: str | None = None,
+    point: str = "centre",
+) -> None:
+    """Load the model of ``path`` (``cfg``, ``point``: as for :func:`run_point`) and
+    everything its compiled batches run (the engine, its kernels and evaluator) into this
+    process: a sweep's processes then start warm (the pool's are forked after it; each Dask
+    worker runs it before its first batch). It never raises: what cannot be loaded now fails,
+    and is recorded, in the points."""
     try:
-        model = _model(path)
+        model = _model(path, None, cfg, point)
         if _batched(model, [{}], dict(settings or {})):
             span = max(1e-3, 1e-6 * abs(model.t_start))
             measure_points(model, [{}], model.t_start + span, None, **dict(settings or {}))
@@ -521,6 +551,12 @@ class Sweep:
         default: none). A point beyond it is recorded with status ``timeout`` and the sweep
         goes on; it is not part of :attr:`description`, and a resumed sweep keeps the
         ``timeout`` rows (remove them to run those points again).
+    cfg : str, optional
+        The configuration (``.cfg``) of a SpaceEx model (``--cfg``); its SHA-256 is part of
+        :attr:`description`.
+    point : str
+        The point of a SpaceEx model's initial set (``--initial``: ``centre``, ``corner:K``,
+        ``random:SEED``).
     """
 
     model_path: str
@@ -532,14 +568,19 @@ class Sweep:
     settings: Mapping[str, object] = field(default_factory=dict)
     batch_size: int = 50
     point_timeout: float | None = None
+    cfg: str | None = None
+    point: str = "centre"
 
     model_sha256: str = field(init=False, repr=False, default="")
     """The SHA-256 of the model file's bytes when the sweep was made: a results file is bound
     to it (:attr:`description`)."""
+    cfg_sha256: str | None = field(init=False, repr=False, default=None)
+    """The SHA-256 of the configuration file's bytes (``None`` without one)."""
 
     def __post_init__(self) -> None:
-        model = _model(self.model_path)
+        model = self.model()
         self.model_sha256 = _sha256(self.model_path)
+        self.cfg_sha256 = None if self.cfg is None else _sha256(self.cfg)
         timeout = self.point_timeout
         if timeout is not None and not (0 < timeout < math.inf):
             raise ModelError(f"--point-timeout {timeout!r}: expected a positive number of seconds")
@@ -552,13 +593,22 @@ class Sweep:
             raise ModelError(f"a parameter appears in two --grid options: {names}")
         for name in (*names, *self.fixed):
             if name not in model.parameters:
-                known = ", ".join(model.parameters)
-                raise ModelError(f"unknown parameter {name!r} in the sweep; known: {known}")
+                known = ", ".join(model.parameters) or "none"
+                hint = did_you_mean(name, model.parameters)
+                raise ModelError(
+                    f"unknown parameter {name!r} in the sweep{hint}; known: {known}",
+                    (),
+                    self.model_path,
+                )
+
+    def model(self) -> Model:
+        """The swept model, as each point's run loads it (:func:`run_point`)."""
+        return _model(self.model_path, None, self.cfg, self.point)
 
     @property
     def columns(self) -> list[str]:
         """The CSV columns: the grid parameters, then the results."""
-        metrics = STRING_METRIC_COLUMNS if _model(self.model_path).string else METRIC_COLUMNS
+        metrics = STRING_METRIC_COLUMNS if self.model().string else METRIC_COLUMNS
         return [*(g.name for g in self.grids), *FIXED_COLUMNS, *metrics]
 
     def points(self) -> list[tuple[float, ...]]:
@@ -568,8 +618,9 @@ class Sweep:
     @property
     def description(self) -> dict:
         """What makes two sweeps the same: kept beside the results (``OUT.sweep.json``),
-        with the SHA-256 of the model file's bytes (``model_sha256``)."""
-        return {
+        with the SHA-256 of the model file's bytes (``model_sha256``); of a SpaceEx model also
+        its configuration (``cfg``, ``cfg_sha256``) and initial point (``initial``)."""
+        description = {
             "model": os.path.abspath(self.model_path),
             "model_sha256": self.model_sha256,
             "grids": {g.name: list(g.values) for g in self.grids},
@@ -578,6 +629,13 @@ class Sweep:
             "window": list(self.window) if self.window else None,
             "settings": {k: repr(v) for k, v in self.settings.items()},
         }
+        if self.cfg is not None or self.point != "centre":  # (a TOML sweep's stays as it was)
+            description.update(
+                cfg=None if self.cfg is None else os.path.abspath(self.cfg),
+                cfg_sha256=self.cfg_sha256,
+                initial=self.point,
+            )
+        return description
 
     @property
     def description_path(self) -> str:
@@ -588,6 +646,7 @@ class Sweep:
         path, now = self.description_path, self.description
         if os.path.exists(path):
             before = _load_description(path, self.out)
+            self._check_configuration(before, path)
             if (
                 before.get("model") == now["model"]
                 and before.get("model_sha256") != now["model_sha256"]
@@ -613,6 +672,40 @@ class Sweep:
                 f"{self.out} exists but was not written by this sweep ({path} "
                 "is missing); give another --out"
             )
+
+    def statuses(self) -> dict[str, int]:
+        """How many rows of the results file have each status (``completed``, ``blocked``,
+        ``zeno``, ``error``, ``timeout``, ...), in the order they first appear."""
+        if not os.path.exists(self.out):
+            return {}
+        _, rows = read_rows(self.out, repair=False)
+        return dict(Counter(row["status"] for row in rows))
+
+    def _check_configuration(self, before: Mapping[str, Any], path: str) -> None:
+        """Refuse to resume, from the description ``before`` kept in ``path``, a sweep of a
+        SpaceEx model with another configuration file, an edited one or another initial
+        point."""
+        was, initial = before.get("cfg"), before.get("initial", "centre")
+        now = self.description
+        if was != now.get("cfg"):
+            given = "no --cfg" if self.cfg is None else f"--cfg {self.cfg}"
+            reason = f"began with --cfg {was}" if was else "began without --cfg"
+            problem = f"{reason} ({path}); this sweep has {given}"
+        elif before.get("cfg_sha256") != now.get("cfg_sha256"):
+            problem = (
+                f"began with the configuration {self.cfg}, which has changed since (its SHA-256 "
+                f"is not the one in {path})"
+            )
+        elif initial != now.get("initial", "centre"):
+            problem = (
+                f"began with --initial {initial} ({path}); this sweep has --initial {self.point}"
+            )
+        else:
+            return
+        raise ModelError(
+            f"the sweep in {self.out} {problem}: the rows would mix two models; give the same "
+            f"--cfg and --initial, another --out, or remove {self.out} and {path} to start again"
+        )
 
     def pending(self) -> list[tuple[float, ...]]:
         """The points not yet in the results file (which is read, never changed).
@@ -716,7 +809,15 @@ class Sweep:
         settings = dict(self.settings)
         if self.point_timeout is not None:
             settings["max_wall_s"] = self.point_timeout
-        return (self.model_path, parameters, self.t_end, self.window, settings)
+        return (
+            self.model_path,
+            parameters,
+            self.t_end,
+            self.window,
+            settings,
+            self.cfg,
+            self.point,
+        )
 
     def batches(self, todo: Sequence[tuple[float, ...]], workers: int) -> list[list]:
         """``todo`` cut into batches: about eight per worker, at most ``batch_size`` points
@@ -731,7 +832,7 @@ class Sweep:
             for chunk in self.batches(todo, 1):
                 yield from zip(chunk, run_points(*self._batch(chunk)))
         else:
-            warm(self.model_path, self.settings)  # the workers are forked warm
+            warm(self.model_path, self.settings, self.cfg, self.point)  # forked warm
             pool = ProcessPoolExecutor(
                 max_workers=jobs, initializer=_worker_started, initargs=(os.getpid(),)
             )
@@ -750,7 +851,7 @@ class Sweep:
         from distributed import as_completed as dask_completed
 
         workers = max(1, sum(client.nthreads().values()))
-        client.run(warm, self.model_path, dict(self.settings))  # every worker, at once
+        client.run(warm, self.model_path, dict(self.settings), self.cfg, self.point)  # all
         futures = {
             client.submit(run_points, *self._batch(b), pure=False): b
             for b in self.batches(todo, workers)

@@ -2,7 +2,10 @@
 checked against a closed form or an independent event loop written here with scipy's
 ``solve_ivp`` (the expected values never come from hybridrill)."""
 
+import csv
+import json
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -437,3 +440,61 @@ def test_a_blocked_run_is_blocked_without_invariant_checks_and_stepping_is_refus
     assert info.value.result.t_final == pytest.approx(0.0375)
     with pytest.raises(ModelError, match="solver: a SpaceEx model runs with the event-driven"):
         model.simulate(solver="stepping", dt=1e-5)
+
+
+def heater_switches(t_end):
+    """The heater's closed-form switch times up to ``t_end`` and its location there: down from
+    18.2 to 18.1 by ``x' = -0.1 x``, then between 18.1 and 29."""
+    up, down = 10 * math.log((37 - 18.1) / (37 - 29)), 10 * math.log(29 / 18.1)
+    times, t, heating = [], 10 * math.log(18.2 / 18.1), True
+    while t < t_end:
+        times.append(t)
+        t += up if heating else down
+        heating = not heating
+    return times, ("off", "on")[len(times) % 2]
+
+
+def test_a_sweep_of_a_spaceex_model_records_blocked_points_and_is_bound_to_its_cfg(
+    tmp_path, capsys
+):
+    cfg, out = tmp_path / "heaterLygeros.cfg", tmp_path / "h.csv"
+    shutil.copy(DATA / "heaterLygeros.cfg", cfg)
+
+    def sweep(config=cfg, grid="Tmax=10:25:4", *more):
+        return main(["sweep", str(DATA / "heaterLygeros.xml"), "--cfg", str(config),
+                     "--grid", grid, "--out", str(out), *more])  # fmt: skip
+
+    assert sweep() == 0
+    assert "4 points (4 run now, 0 already there), 3 blocked" in capsys.readouterr().out
+    with open(out, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [float(r["Tmax"]) for r in rows] == [10.0, 15.0, 20.0, 25.0]
+    for row in rows:  # the invariant t <= Tmax blocks the run at Tmax, unless the horizon is first
+        t_max = float(row["Tmax"])
+        end = min(t_max, 25.0)
+        times, location = heater_switches(end)
+        blocked = t_max < 25.0
+        assert row["status"] == ("blocked" if blocked else "completed")
+        assert float(row["t_final"]) == pytest.approx(end, abs=1e-9)
+        assert int(row["n_events"]) == len(times) + blocked  # the switches, and the boundary
+        if blocked:
+            assert (
+                f"invariant of location {location!r} (t_ <= Tmax) at t = {t_max:g}"
+                in (row["message"])
+            )
+    description = json.loads((tmp_path / "h.csv.sweep.json").read_text())
+    assert description["cfg"] == str(cfg) and description["initial"] == "centre"
+    other = tmp_path / "other.cfg"  # another horizon: a resume with it is refused
+    other.write_text(cfg.read_text().replace("time-horizon = 25", "time-horizon = 30"))
+    for given, says in [
+        ((other,), f"began with --cfg {cfg} ({out}.sweep.json); this sweep has --cfg {other}"),
+        ((cfg, "Tmax=10:25:4", "--initial", "corner:1"), "began with --initial centre"),
+        ((cfg,), f"began with the configuration {cfg}, which has changed since"),
+    ]:
+        if given == (cfg,):  # the same file, edited
+            cfg.write_text(cfg.read_text() + "# edited\n")
+        assert sweep(*given) == 2
+        err = capsys.readouterr().err
+        assert says in err and "the rows would mix two models" in err
+    assert sweep(cfg, "Tmx=10:25:4") == 2
+    assert "unknown parameter 'Tmx' in the sweep (did you mean 'Tmax'?)" in capsys.readouterr().err
