@@ -15,6 +15,7 @@
                      [--window T0:T1] [--jobs N] [--scheduler ADDRESS]
                      [--backend scipy|compiled] --out results.csv [--plot map.png]
                      [--metric COLUMN] [--against OTHER.csv]
+    hybridrill sweep MODEL.xml --cfg MODEL.cfg [--initial POINT] --grid NAME=A:B:N ...
     hybridrill reproduce [navarro2004|aarsnes2018] [--out DIR]
     hybridrill --version
 
@@ -57,7 +58,7 @@ from .analysis import (
 from .compose import Composition
 from .errors import Interrupted, ModelError, SimulationStopped, did_you_mean, printable
 from .graph import PortGraph
-from .io.exports import FORMATS, export
+from .io.exports import FORMATS, export, spaceex_config
 from .io.files import naming
 from .io.library_warnings import translated
 from .io.modelfile import load_model
@@ -147,7 +148,7 @@ def _with_model(
     parser: argparse.ArgumentParser, set_help: str = "override a parameter (repeatable)"
 ) -> argparse.ArgumentParser:
     """Add the model file, ``--set NAME=VALUE`` and ``--t-end`` to a subcommand."""
-    parser.add_argument("model", help="the model file (TOML)")
+    _with_file(parser)
     parser.add_argument(
         "--set",
         dest="assignments",
@@ -159,6 +160,28 @@ def _with_model(
     )
     parser.add_argument("--t-end", type=float, help="end time (default: the file's)")
     return parser
+
+
+def _with_file(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Add the model file and, for a SpaceEx model, ``--cfg`` and ``--initial``."""
+    parser.add_argument("model", help="the model file (TOML, or SpaceEx XML with --cfg)")
+    parser.add_argument("--cfg", metavar="CFG", help="the configuration of a SpaceEx model")
+    parser.add_argument(
+        "--initial",
+        default="centre",  # the default of load_model, which _read leaves to it
+        metavar="POINT",
+        help="the point of a SpaceEx model's initial set: centre (default), corner:K or "
+        "random:SEED",
+    )
+    return parser
+
+
+def _read(args):
+    """The model of ``args.model`` (with ``--cfg`` and ``--initial`` for SpaceEx)."""
+    given = {"cfg": args.cfg} if args.cfg is not None else {}
+    if args.initial != "centre":
+        given["point"] = args.initial
+    return load_model(args.model, **given)
 
 
 def _with_backend(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
@@ -216,12 +239,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.set_defaults(handler=_run)
 
-    check = commands.add_parser("check", help="validate a model file")
-    check.add_argument("model")
+    check = _with_file(commands.add_parser("check", help="validate a model file"))
     check.set_defaults(handler=_check)
 
-    show = commands.add_parser("show", help="print modes, flows, guards and resets")
-    show.add_argument("model")
+    show = _with_file(commands.add_parser("show", help="print modes, flows, guards and resets"))
     show.set_defaults(handler=_show)
 
     analyze = commands.add_parser(
@@ -240,8 +261,9 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--json", action="store_true", help="print the analysis as JSON")
     analyze.set_defaults(handler=_analyze)
 
-    export = commands.add_parser("export", help="write the model as DOT, SpaceEx XML or LaTeX")
-    export.add_argument("model", help="the model file (TOML)")
+    export = _with_file(
+        commands.add_parser("export", help="write the model as DOT, SpaceEx XML or LaTeX")
+    )
     export.add_argument("--format", required=True, choices=FORMATS, help="the format")
     export.add_argument("--out", metavar="FILE", help="the file to write (default: stdout)")
     export.set_defaults(handler=_export)
@@ -351,7 +373,7 @@ def _signal_name(exc: BaseException) -> str:
 def _load(args):
     """The model file of ``args``, built with the ``--set`` values of its structural
     parameters (the number of cells of a string, ...)."""
-    model = load_model(args.model)
+    model = _read(args)
     structural = {n: v for n, v in args.assignments if n in model.structural}
     return load_model(args.model, parameters=structural) if structural else model
 
@@ -543,13 +565,13 @@ def _print_summary(name: str, result, metrics: dict) -> None:
 
 
 def _check(args) -> int:
-    model = load_model(args.model)
+    model = _read(args)
     _print(f"{args.model}: ok: model {model.name!r}, {model.summary()}")
     return EXIT_OK
 
 
 def _show(args) -> int:
-    model = load_model(args.model)
+    model = _read(args)
     layout = model.string
     if layout is None:
         _print(model.automaton.describe())
@@ -625,11 +647,16 @@ def _analyze(args) -> int:
 
 
 def _export(args) -> int:
-    text = export(load_model(args.model), args.format)
+    model = _read(args)
+    text = export(model, args.format)
     if args.out:
-        with naming(args.out), open(args.out, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        _print(f"wrote {args.out}")
+        files = {args.out: text}
+        if args.format == "spaceex":  # its configuration beside it: MODEL.xml -> MODEL.cfg
+            files[os.path.splitext(args.out)[0] + ".cfg"] = spaceex_config(model)
+        for name, content in files.items():
+            with naming(name), open(name, "w", encoding="utf-8") as handle:
+                handle.write(content)
+        _print(f"wrote {' and '.join(files)}")
     else:
         sys.stdout.write(text)
     return EXIT_OK
@@ -717,6 +744,8 @@ def _sweep(args) -> int:
         window=args.window,
         settings={"backend": args.backend} if args.backend else {},
         point_timeout=args.point_timeout,
+        cfg=args.cfg,
+        point=args.initial,
     )
     pending, total = len(sweep.pending()), len(sweep.points())
     bar = tqdm(total=total, initial=total - pending, unit="point", file=sys.stderr, delay=0.5)
@@ -730,7 +759,9 @@ def _sweep(args) -> int:
             file=sys.stderr,
         )
         return interrupts.exit_code(exc)
-    _print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there)")
+    others = {k: n for k, n in sweep.statuses().items() if k != "completed"}
+    stopped = "".join(f", {n} {status}" for status, n in others.items())  # blocked, zeno, ...
+    _print(f"{args.out}: {total} points ({ran} run now, {total - ran} already there){stopped}")
     if args.plot:
         _sweep_map(args, model, sweep.fixed)
     return EXIT_OK
